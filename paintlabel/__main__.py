@@ -1,0 +1,3 @@
+from paintlabel.cli import main
+
+main()

@@ -1,0 +1,1 @@
+"""Small I/O pieces shared by the stages: fast PNG, atomic output folders."""

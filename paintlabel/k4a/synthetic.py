@@ -1,0 +1,164 @@
+"""Small synthetic Azure Kinect recordings, written with paintlabel's own Matroska writer.
+
+A painted square cloth (red corners, yellow outer band, green inner band) drifting and
+rippling 0.7 m above a table, seen by the depth camera (NFOV_UNBINNED geometry) and a color
+camera. The pictures are drawn in 2-D, not rendered — ``paintlabel simulate`` makes the
+physically simulated kind — but the files are real k4arecorder-layout recordings, so they
+exercise ``extract`` end to end, feed the benchmarks, and serve as the README's demo input.
+
+    python -m paintlabel.k4a.synthetic --out datasets/demo/recordings/demo.mkv --seconds 10
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from paintlabel.k4a import modes
+from paintlabel.k4a.mkv_writer import K4ARecordingWriter, RecordingLayout
+
+# the real device calibration in shared/ is preferred; this minimal one keeps the module
+# usable from a fresh clone without it (intrinsics of a typical device, no distortion)
+_FALLBACK_CALIBRATION = {
+    "CalibrationInformation": {
+        "Cameras": [
+            {"Intrinsics": {"ModelParameterCount": 14,
+                            "ModelParameters": [0.5, 0.5, 0.492, 0.492] + [0.0] * 10,
+                            "ModelType": "CALIBRATION_LensDistortionModelBrownConrady"},
+             "Location": "CALIBRATION_CameraLocationD0",
+             "Purpose": "CALIBRATION_CameraPurposeDepth", "MetricRadius": 1.74,
+             "Rt": {"Rotation": [1, 0, 0, 0, 1, 0, 0, 0, 1], "Translation": [0, 0, 0]},
+             "SensorHeight": 1024, "SensorWidth": 1024},
+            {"Intrinsics": {"ModelParameterCount": 14,
+                            "ModelParameters": [0.5, 0.5, 0.478, 0.637] + [0.0] * 10,
+                            "ModelType": "CALIBRATION_LensDistortionModelBrownConrady"},
+             "Location": "CALIBRATION_CameraLocationPV0",
+             "Purpose": "CALIBRATION_CameraPurposePhotoVideo", "MetricRadius": 0,
+             "Rt": {"Rotation": [1, 0, 0, 0, 0.9963, 0.0862, 0, -0.0862, 0.9963],
+                    "Translation": [-0.032, -0.0022, 0.0039]},
+             "SensorHeight": 3072, "SensorWidth": 4096},
+        ],
+        "Metadata": {"SerialId": "000000000000"},
+    }
+}
+
+
+def default_calibration_text() -> str:
+    import json
+
+    return json.dumps(_FALLBACK_CALIBRATION)
+
+
+@dataclass
+class SyntheticSpec:
+    captures: int = 30
+    layout: RecordingLayout = field(default_factory=lambda: RecordingLayout(
+        calibration=default_calibration_text()))
+    seed: int = 0
+    start_us: int = 200_000  # first device timestamp, like a real recording's start offset
+    drop_color: tuple[int, ...] = ()  # capture numbers whose color frame is dropped
+    drop_depth: tuple[int, ...] = ()
+
+
+def _painted_cloth(size: int) -> np.ndarray:
+    """The paper's paint on a square cloth, as a BGR texture of ``size`` pixels."""
+    texture = np.full((size, size, 3), 235, np.uint8)
+    band = max(1, int(size * 0.015 / 0.305))
+    corner = max(1, int(size * 0.03 / 0.305))
+    texture[:, :] = (235, 235, 235)
+    texture[band:2 * band, band:-band] = texture[-2 * band:-band, band:-band] = (40, 170, 40)
+    texture[band:-band, band:2 * band] = texture[band:-band, -2 * band:-band] = (40, 170, 40)
+    texture[:band, :] = texture[-band:, :] = (30, 210, 230)
+    texture[:, :band] = texture[:, -band:] = (30, 210, 230)
+    for rows in (slice(0, corner), slice(size - corner, size)):
+        for cols in (slice(0, corner), slice(size - corner, size)):
+            texture[rows, cols] = (40, 40, 220)
+    return texture
+
+
+def _frame(index: int, rng: np.random.Generator, color_size: tuple[int, int],
+           depth_size: tuple[int, int], texture: np.ndarray):
+    width, height = depth_size
+    t = index / 30.0
+    center = np.array([width / 2 + 40 * np.sin(0.4 * t), height / 2 + 25 * np.cos(0.3 * t)])
+    side = 0.305 * 500  # cloth side in depth pixels at 0.7 m (f ~ 500 px)
+    angle = 0.2 * np.sin(0.25 * t)
+    rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * side / 2 @ rotation.T + center
+
+    depth = np.full((height, width), 700.0, np.float32)
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
+    mask = np.zeros((height, width), np.uint8)
+    cv2.fillConvexPoly(mask, np.round(corners).astype(np.int32), 1)
+    ripple = 12 * np.sin(xx / 23 + 2 * t) * np.cos(yy / 31 - t)
+    depth = np.where(mask > 0, 695 - np.abs(ripple), depth)
+    depth += rng.normal(0, 1.2, depth.shape)
+    depth[rng.random(depth.shape) < 0.01] = 0
+    depth_image = np.clip(depth, 0, 65535).astype(np.uint16)
+    ir_image = np.clip(2000 - depth * 2 + rng.normal(0, 30, depth.shape), 0,
+                       65535).astype(np.uint16)
+
+    color_width, color_height = color_size
+    scale = np.array([color_width / width, color_height / height])
+    target = (corners * scale).astype(np.float32)
+    source = np.array([[0, 0], [texture.shape[1], 0], [texture.shape[1], texture.shape[0]],
+                       [0, texture.shape[0]]], np.float32)
+    warp = cv2.getPerspectiveTransform(source, target)
+    background = np.full((color_height, color_width, 3), (35, 32, 30), np.uint8)
+    color = cv2.warpPerspective(texture, warp, (color_width, color_height), dst=background,
+                                borderMode=cv2.BORDER_TRANSPARENT)
+    shade = (0.9 + 0.1 * np.sin(0.5 * t)) * np.ones(1, np.float32)
+    color = np.clip(color * shade, 0, 255).astype(np.uint8)
+    return color, depth_image, ir_image
+
+
+def write_synthetic_recording(path: str | Path, spec: SyntheticSpec | None = None) -> Path:
+    """Write a synthetic recording; same spec, same bytes."""
+    spec = spec or SyntheticSpec()
+    layout = spec.layout
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(spec.seed)
+    color_size = modes.COLOR_RESOLUTIONS[layout.color_resolution]
+    depth_size = modes.DEPTH_MODES[layout.depth_mode or "NFOV_UNBINNED"]
+    texture = _painted_cloth(512)
+    period_us = 1_000_000 // layout.fps
+    with K4ARecordingWriter(path, layout) as writer:
+        for index in range(spec.captures):
+            color, depth, ir = _frame(index, rng, color_size, depth_size, texture)
+            has_depth = layout.depth_mode not in (None, "PASSIVE_IR")
+            writer.write_capture(
+                spec.start_us + index * period_us,
+                color=None if layout.color_format is None or index in spec.drop_color else color,
+                depth=depth if has_depth and index not in spec.drop_depth else None,
+                ir=ir if writer.has_track("ir") and index not in spec.drop_depth else None,
+            )
+    return path
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--seconds", type=float, default=5.0)
+    parser.add_argument("--fps", type=int, default=30, choices=modes.SUPPORTED_FPS)
+    parser.add_argument("--color-format", default="MJPG", choices=modes.COLOR_FORMATS)
+    parser.add_argument("--no-ir", action="store_true")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--calibration", type=Path, help="calibration.json to embed")
+    args = parser.parse_args(argv)
+    calibration = (args.calibration.read_text() if args.calibration
+                   else default_calibration_text())
+    layout = RecordingLayout(color_format=args.color_format, fps=args.fps, ir=not args.no_ir,
+                             calibration=calibration, uid_seed=args.seed)
+    spec = SyntheticSpec(captures=max(1, round(args.seconds * args.fps)), layout=layout,
+                         seed=args.seed)
+    path = write_synthetic_recording(args.out, spec)
+    print(f"wrote {spec.captures} captures to {path}")
+
+
+if __name__ == "__main__":
+    main()

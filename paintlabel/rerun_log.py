@@ -1,0 +1,62 @@
+"""The one module that knows Rerun. Stages hand it plain arrays and bytes.
+
+Rerun is imported only when a stage is asked for ``--rrd``: its import costs time that
+nobody who does not visualise should pay. Recordings are written to ``.rrd`` files (no
+viewer needed); open them with ``rerun FILE.rrd`` or ``paintlabel view``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from paintlabel.errors import PaintlabelError
+
+CAPTURE_TIMELINE = "capture"
+DEVICE_TIME_TIMELINE = "device_time"
+
+
+class RerunLog:
+    """A Rerun recording stream saved to ``path``; close it (or use ``with``) to finish."""
+
+    def __init__(self, path: str | Path, application_id: str = "paintlabel",
+                 recording_id: str | None = None):
+        import rerun as rr
+
+        self._rr = rr
+        self.path = Path(path)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PaintlabelError(f"cannot write the Rerun file ({exc.strerror})", path) from None
+        # a fixed recording id keeps .rrd output reproducible for a given seed/input
+        self.stream = rr.RecordingStream(application_id, recording_id=recording_id,
+                                         send_properties=False)
+        try:
+            self.stream.save(self.path)
+        except Exception as exc:  # rerun raises its own error types for I/O
+            raise PaintlabelError(f"cannot write the Rerun file ({exc})", path) from None
+
+    def __enter__(self) -> RerunLog:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.stream.flush()
+        self.stream.disconnect()
+
+    def set_capture(self, capture_index: int, device_time_us: int | None) -> None:
+        self.stream.set_time(CAPTURE_TIMELINE, sequence=capture_index)
+        if device_time_us is not None:
+            self.stream.set_time(DEVICE_TIME_TIMELINE, duration=device_time_us * 1e-6)
+
+    def encoded_image(self, entity: str, data: bytes, media_type: str) -> None:
+        """A JPEG or PNG logged as is (the viewer decodes it; no work here)."""
+        self.stream.log(entity, self._rr.EncodedImage(contents=data, media_type=media_type))
+
+    def depth_image(self, entity: str, depth_mm: np.ndarray) -> None:
+        self.stream.log(entity, self._rr.DepthImage(np.asarray(depth_mm, dtype=np.uint16),
+                                                    meter=1000.0))

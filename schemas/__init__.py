@@ -1,0 +1,12 @@
+"""The data contracts between paintlabel's stages, as versioned Arrow schemas.
+
+Each contract (``frames/1``, later ``labels/1``, ...) is one module with its Arrow schema,
+the metadata it carries and a validator whose error names the offending column. Stages
+read and write Parquet only through these, so a contract changes in exactly one place.
+"""
+
+from schemas.contract import Contract, read_contract_metadata
+from schemas.frames import FRAMES_V1, FrameMetadata
+from schemas.images import IMAGE_TYPE
+
+__all__ = ["Contract", "FRAMES_V1", "FrameMetadata", "IMAGE_TYPE", "read_contract_metadata"]

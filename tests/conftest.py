@@ -1,0 +1,38 @@
+"""Shared test fixtures: small real recordings made with paintlabel's own writer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared"
+DEVICE_CALIBRATION = SHARED / "fixtures" / "k4a" / "calibration.json"
+
+
+@pytest.fixture
+def device_calibration_text() -> str:
+    """The real device calibration from shared/ (skips cleanly in a clone without it)."""
+    if not DEVICE_CALIBRATION.is_file():
+        pytest.skip("shared/fixtures/k4a/calibration.json is not beside this checkout")
+    return DEVICE_CALIBRATION.read_text()
+
+
+@pytest.fixture
+def make_recording(tmp_path):
+    """Build a small synthetic recording: ``make_recording(name, captures=..., **layout)``."""
+    from paintlabel.k4a.mkv_writer import RecordingLayout
+    from paintlabel.k4a.synthetic import SyntheticSpec, default_calibration_text,\
+        write_synthetic_recording
+
+    def build(name: str = "rec", captures: int = 6, seed: int = 0, drop_color=(),
+              drop_depth=(), **layout_options) -> Path:
+        layout_options.setdefault("calibration", default_calibration_text())
+        layout_options.setdefault("depth_mode", "NFOV_2X2BINNED")
+        layout = RecordingLayout(**layout_options)
+        spec = SyntheticSpec(captures=captures, layout=layout, seed=seed,
+                             drop_color=tuple(drop_color), drop_depth=tuple(drop_depth))
+        return write_synthetic_recording(tmp_path / f"{name}.mkv", spec)
+
+    return build
