@@ -33,6 +33,8 @@ class RerunLog:
         # a fixed recording id keeps .rrd output reproducible for a given seed/input
         self.stream = rr.RecordingStream(application_id, recording_id=recording_id,
                                          send_properties=False)
+        # no wall-clock timeline: the same input must give the same .rrd
+        self.stream.set_log_time_enabled(False)
         try:
             self.stream.save(self.path)
         except Exception as exc:  # rerun raises its own error types for I/O

@@ -23,8 +23,11 @@ def device_calibration_text() -> str:
 def make_recording(tmp_path):
     """Build a small synthetic recording: ``make_recording(name, captures=..., **layout)``."""
     from paintlabel.k4a.mkv_writer import RecordingLayout
-    from paintlabel.k4a.synthetic import SyntheticSpec, default_calibration_text,\
-        write_synthetic_recording
+    from paintlabel.k4a.synthetic import (
+        SyntheticSpec,
+        default_calibration_text,
+        write_synthetic_recording,
+    )
 
     def build(name: str = "rec", captures: int = 6, seed: int = 0, drop_color=(),
               drop_depth=(), **layout_options) -> Path:

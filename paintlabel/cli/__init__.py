@@ -47,22 +47,10 @@ _register()
 
 
 def main() -> None:
+    # standalone mode: typer prints usage errors itself (exit 2); our own errors are caught
+    # here so that bad input is one line, not a traceback
     try:
-        app(standalone_mode=False)
+        app()
     except PaintlabelError as exc:
         print(f"paintlabel: error: {exc}", file=sys.stderr)
         sys.exit(2)
-    except KeyboardInterrupt:
-        print("paintlabel: interrupted; nothing was written", file=sys.stderr)
-        sys.exit(130)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
-    except typer.Abort:
-        sys.exit(1)
-    except Exception as exc:  # click's usage errors arrive here in standalone_mode=False
-        import click
-
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
-        raise

@@ -18,7 +18,7 @@ def extract_command(
         help="Output folder (default: <workspace>/frames/<name>, see README)."),
     name: str | None = typer.Option(None, help="Recording id (default: the file stem)."),
     every: int = typer.Option(1, help="Keep every N-th capture."),
-    start: float | None = typer.Option(None, help="Start time in seconds from the recording start."),
+    start: float | None = typer.Option(None, help="Start time, seconds from the recording start."),
     end: float | None = typer.Option(None, help="End time in seconds (exclusive)."),
     ir: bool = typer.Option(False, "--ir", help="Also extract the IR track."),
     workers: int = typer.Option(1, help="Encoding threads (output identical to 1)."),

@@ -212,9 +212,8 @@ def _run(recording: K4ARecording, config: ExtractConfig, keys: list[str], name: 
     if damage is not None:
         summary.bytes_lost = damage.lost_bytes
         summary.warnings.append(
-            f"{config.recording}: damaged recording: {damage.reason} at byte {damage.at_byte}; "
-            f"{damage.lost_bytes} bytes cut, kept the {summary.captures_written} complete "
-            "captures before it")
+            f"{config.recording}: {damage.reason} at byte {damage.at_byte}: {damage.lost_bytes} "
+            f"bytes cut; kept the {summary.captures_written} complete captures before it")
     for key, count in summary.corrupt.items():
         if count:
             summary.warnings.append(f"{config.recording}: {count} malformed {key} frames left "

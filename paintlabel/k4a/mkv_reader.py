@@ -227,6 +227,8 @@ def _header_incomplete(chunk: bytes) -> bool:
 def open_matroska(path: str | Path) -> MatroskaFile:
     """Open and index a Matroska file; raises RecordingError with one clear line."""
     path = Path(path)
+    if path.is_dir():
+        raise RecordingError("is a directory, not a recording", path)
     try:
         fd = os.open(path, os.O_RDONLY)
     except FileNotFoundError:
@@ -302,7 +304,8 @@ def _index_segment(mkv: MatroskaFile, start: int, size: int) -> None:
     else:
         end = start + size
         if end > mkv.file_size:
-            mkv._note_damage(mkv.file_size, "recording is shorter than its Segment says", end)
+            mkv._note_damage(mkv.file_size,
+                             "recording is truncated (shorter than its Segment declares)", end)
             end = mkv.file_size
     pos = start
     while pos < end:

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from paintlabel.errors import RecordingError
-from paintlabel.k4a import modes
 from paintlabel.k4a import matroska_ids as ids
+from paintlabel.k4a import modes
 from paintlabel.k4a.mkv_reader import BlockRef, Damage, MatroskaFile, Tag, TrackInfo, open_matroska
 from paintlabel.k4a.pairing import pair_captures, sync_delays_ns
 
@@ -163,10 +163,8 @@ def _recording_info(mkv: MatroskaFile) -> RecordingInfo:
     tracks = {key: _find_track(mkv, tags, key) for key in IMAGE_TRACKS}
     if tracks["ir"] is None:
         tracks["ir"] = _track_by_name(mkv, "DEPTH_IR")
-    if tracks["color"] is None and tracks["depth"] is None:
-        if tracks["ir"] is None:
-            raise RecordingError("no COLOR, DEPTH or IR track: not an Azure Kinect recording",
-                                 path)
+    if all(track is None for track in tracks.values()):
+        raise RecordingError("no COLOR, DEPTH or IR track: not an Azure Kinect recording", path)
     image_tracks = {key: _image_track(path, key, track)
                     for key, track in tracks.items() if track is not None}
     if not mkv.clusters:

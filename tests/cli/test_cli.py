@@ -1,0 +1,21 @@
+from paintlabel import __version__
+from tests.extract.helpers import run_cli
+
+
+def test_help_lists_only_implemented_commands():
+    result = run_cli("--help")
+    assert result.returncode == 0
+    assert "extract" in result.stdout
+    # commands of later issues do not exist yet: no placeholders
+    for later in ("simulate", "train", "predict", "eval-grasp"):
+        assert later not in result.stdout
+
+
+def test_version():
+    result = run_cli("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"paintlabel {__version__}"
+
+
+def test_unknown_command_is_a_usage_error():
+    result = run_cli("frobnicate")
+    assert result.returncode == 2 and "Traceback" not in result.stderr

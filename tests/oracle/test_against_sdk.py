@@ -1,0 +1,89 @@
+"""paintlabel against the Azure Kinect SDK's own playback (the development oracle).
+
+Runs only where ``PAINTLABEL_K4A_PYTHON`` names a Python with ``pyk4a`` (the PyPI package
+``pyk4a-bundle`` ships the SDK's playback libraries; it needs numpy < 2, so it lives in its
+own virtual environment — see the README). For each recording the SDK must open the file
+our writer made, and ``paintlabel extract`` must give the same captures, timestamps, color
+bytes and depth pixels as the SDK's playback.
+"""
+
+import hashlib
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from paintlabel.extract import ExtractConfig, extract
+
+ORACLE = os.environ.get("PAINTLABEL_K4A_PYTHON")
+pytestmark = pytest.mark.skipif(not ORACLE, reason="set PAINTLABEL_K4A_PYTHON to run the SDK")
+DUMP = Path(__file__).with_name("k4a_sdk_dump.py")
+
+CASES = {
+    "mjpg": dict(),
+    "nv12": dict(color_format="NV12"),
+    "yuy2": dict(color_format="YUY2"),
+    "bgra": dict(color_format="BGRA"),
+    "delay_positive": dict(depth_delay_ns=9_000_000),
+    "delay_negative": dict(depth_delay_ns=-9_000_000),
+    "dropped": dict(drop_color=(1, 4), drop_depth=(2,)),
+    "first_depth_dropped": dict(drop_depth=(0,)),
+    "color_only": dict(depth_mode=None),
+    "depth_only": dict(color_format=None),
+    "no_ir": dict(ir=False),
+    "fps5_wfov": dict(fps=5, depth_mode="WFOV_2X2BINNED"),
+    "imu_block_groups": dict(imu=True, image_block_groups=True),
+    "names_only": dict(track_uid_tags=False),
+}
+
+
+def sdk_dump(path: Path) -> tuple[dict, list[dict]]:
+    result = subprocess.run([ORACLE, str(DUMP), str(path)], capture_output=True, text=True,
+                            check=True)
+    lines = [json.loads(line) for line in result.stdout.splitlines()]
+    return lines[0], lines[1:]
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_extract_matches_the_sdk(make_recording, tmp_path, case):
+    import cv2
+
+    options = dict(CASES[case])
+    path = make_recording(case, captures=7, **options)
+    header, sdk = sdk_dump(path)
+    summary = extract(ExtractConfig(recording=path, out=tmp_path / "frames", ir=True,
+                                    progress=False))
+    table = pq.read_table(summary.shards)
+    rows = table.to_pylist()
+    assert len(rows) == len(sdk), "capture count"
+    metadata = json.loads(table.schema.metadata[b"paintlabel"])
+    assert hashlib.sha256(metadata["calibration"].encode()).hexdigest() == header[
+        "calibration_sha256"]
+    assert metadata["start_offset_ns"] // 1000 == header["start_timestamp_offset_usec"]
+    for row, expected in zip(rows, sdk, strict=True):
+        for key in ("color", "depth", "ir"):
+            assert (row[key] is None) == (expected[key] is None), (row["capture_index"], key)
+        if expected["color"] is not None:
+            assert row["color_timestamp_us"] == expected["color"]["timestamp_us"]
+            color = row["color"]["bytes"]
+            if metadata["color_format"] == "MJPG":
+                assert hashlib.sha256(color).hexdigest() == expected["color"]["sha256"]
+        for key in ("depth", "ir"):
+            if expected[key] is not None:
+                image = cv2.imdecode(np.frombuffer(row[key]["bytes"], np.uint8),
+                                     cv2.IMREAD_UNCHANGED)
+                digest = hashlib.sha256(image.astype("<u2").tobytes()).hexdigest()
+                assert digest == expected[key]["sha256"], (row["capture_index"], key)
+        if expected["depth"] is not None:
+            assert row["depth_timestamp_us"] == expected["depth"]["timestamp_us"]
+
+
+def test_sdk_rejects_what_we_reject_for_bad_files(tmp_path):
+    bogus = tmp_path / "bogus.mkv"
+    bogus.write_bytes(b"not a recording")
+    result = subprocess.run([ORACLE, str(DUMP), str(bogus)], capture_output=True, text=True)
+    assert result.returncode != 0
