@@ -15,12 +15,12 @@ from pathlib import Path
 from tqdm import tqdm
 
 from paintlabel import __version__, workspace
-from paintlabel.errors import PaintlabelError, RecordingError
+from paintlabel.calibration import parse_calibration
+from paintlabel.errors import CalibrationError, PaintlabelError, RecordingError
 from paintlabel.extract.config import ExtractConfig
 from paintlabel.extract.encode import EncodedCapture, RawCapture, TrackFormat, encode_capture
 from paintlabel.io.atomic import atomic_output_dir, check_output_dir
-from paintlabel.k4a.recording import CaptureRef, K4ARecording, open_recording
-from paintlabel.k4a.recording import parse_calibration_json as check_calibration
+from paintlabel.k4a.recording import CaptureRef, K4ARecording, RecordingInfo, open_recording
 from schemas.frames import FRAMES_V1, FrameMetadata
 from schemas.parquet import ShardWriter
 
@@ -82,7 +82,7 @@ def extract(config: ExtractConfig) -> ExtractSummary:
     started = time.perf_counter()
     with open_recording(config.recording) as recording:
         keys = _selected_tracks(recording, config)
-        check_calibration(recording.info)
+        _check_calibration(recording.info)
         source_hash = _FileHash(Path(config.recording))
         summary = ExtractSummary(out=out, recording=name,
                                  missing=dict.fromkeys(keys, 0), corrupt=dict.fromkeys(keys, 0))
@@ -105,6 +105,19 @@ def extract(config: ExtractConfig) -> ExtractSummary:
             (staging / "recording.json").write_text(json.dumps(document, indent=2) + "\n")
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+def _check_calibration(info: RecordingInfo) -> None:
+    """Every later stage needs the calibration: refuse a recording whose is missing or broken
+    now, not after an hour of labelling."""
+    if info.calibration_raw is None:
+        raise RecordingError("recording has no calibration.json attachment", info.path)
+    try:
+        parse_calibration(info.calibration_raw, info.depth_mode or "NFOV_UNBINNED",
+                          info.color_resolution)
+    except CalibrationError as exc:
+        raise RecordingError(f"calibration.json attachment is unusable: {exc}",
+                             info.path) from None
 
 
 def _selected_tracks(recording: K4ARecording, config: ExtractConfig) -> list[str]:

@@ -169,9 +169,9 @@ class K4ARecordingWriter:
 
         if layout.color_format is not None:
             add("color", "COLOR", layout.color_format,
-                modes.COLOR_RESOLUTIONS[layout.color_resolution])
+                modes.COLOR_RESOLUTIONS[layout.color_resolution].output_size)
         if layout.depth_mode is not None:
-            size = modes.DEPTH_MODES[layout.depth_mode]
+            size = modes.DEPTH_MODES[layout.depth_mode].output_size
             if layout.depth_mode != "PASSIVE_IR":
                 add("depth", "DEPTH", layout.depth_fourcc, size)
             if layout.ir or layout.depth_mode == "PASSIVE_IR":
@@ -226,7 +226,7 @@ class K4ARecordingWriter:
 
         color = self._tracks.get("color")
         if color is not None:
-            height = modes.COLOR_RESOLUTIONS[layout.color_resolution][1]
+            height = modes.COLOR_RESOLUTIONS[layout.color_resolution].output_size[1]
             if layout.track_uid_tags:
                 tag("K4A_COLOR_TRACK", str(color.uid), "TRACK", color.uid)
             tag("K4A_COLOR_MODE", f"{layout.color_format}_{height}P", "TRACK", color.uid)

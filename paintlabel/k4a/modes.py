@@ -1,26 +1,43 @@
-"""Azure Kinect camera modes as recordings name them (tag values of k4arecorder)."""
+"""Azure Kinect camera modes as recordings name them (tag values of k4arecorder).
+
+The one table of modes: sizes for the recording code, sensor crops for the calibration code.
+"""
 
 from __future__ import annotations
 
-# K4A_DEPTH_MODE tag value -> image size (width, height) of the DEPTH and IR tracks
-DEPTH_MODES: dict[str, tuple[int, int]] = {
-    "NFOV_2X2BINNED": (320, 288),
-    "NFOV_UNBINNED": (640, 576),
-    "WFOV_2X2BINNED": (512, 512),
-    "WFOV_UNBINNED": (1024, 1024),
-    "PASSIVE_IR": (1024, 1024),
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ModeInfo:
+    """Binned sensor size, crop offset within it, and output image size (all in pixels)."""
+
+    binned_size: tuple[int, int]
+    crop_offset: tuple[int, int]
+    output_size: tuple[int, int]
+
+
+# K4A_DEPTH_MODE tag values. The depth sensor is 1024x1024; NFOV modes crop its centre, WFOV
+# modes use all of it. output_size is the size of the DEPTH and IR tracks.
+DEPTH_MODES: dict[str, ModeInfo] = {
+    "NFOV_2X2BINNED": ModeInfo((512, 512), (96, 90), (320, 288)),
+    "NFOV_UNBINNED": ModeInfo((1024, 1024), (192, 180), (640, 576)),
+    "WFOV_2X2BINNED": ModeInfo((512, 512), (0, 0), (512, 512)),
+    "WFOV_UNBINNED": ModeInfo((1024, 1024), (0, 0), (1024, 1024)),
+    "PASSIVE_IR": ModeInfo((1024, 1024), (0, 0), (1024, 1024)),
 }
 # Early SDK versions spelled the binned modes with a lower-case x; the SDK still reads them.
 LEGACY_DEPTH_MODES = {"NFOV_2x2BINNED": "NFOV_2X2BINNED", "WFOV_2x2BINNED": "WFOV_2X2BINNED"}
 
-# color resolution name -> image size; the SDK finds it from the COLOR track's pixel size
-COLOR_RESOLUTIONS: dict[str, tuple[int, int]] = {
-    "720P": (1280, 720),
-    "1080P": (1920, 1080),
-    "1440P": (2560, 1440),
-    "1536P": (2048, 1536),
-    "2160P": (3840, 2160),
-    "3072P": (4096, 3072),
+# Colour resolutions, found by the SDK from the COLOR track's pixel size. The colour sensor
+# is 4096x3072 (4:3); 16:9 modes crop rows from it.
+COLOR_RESOLUTIONS: dict[str, ModeInfo] = {
+    "720P": ModeInfo((1280, 960), (0, 120), (1280, 720)),
+    "1080P": ModeInfo((1920, 1440), (0, 180), (1920, 1080)),
+    "1440P": ModeInfo((2560, 1920), (0, 240), (2560, 1440)),
+    "1536P": ModeInfo((2048, 1536), (0, 0), (2048, 1536)),
+    "2160P": ModeInfo((3840, 2880), (0, 360), (3840, 2160)),
+    "3072P": ModeInfo((4096, 3072), (0, 0), (4096, 3072)),
 }
 
 COLOR_FORMATS = ("MJPG", "NV12", "YUY2", "BGRA")
@@ -48,8 +65,8 @@ def normalise_depth_mode(tag_value: str) -> str | None:
 
 
 def color_resolution_for_size(width: int, height: int) -> str | None:
-    for name, size in COLOR_RESOLUTIONS.items():
-        if size == (width, height):
+    for name, info in COLOR_RESOLUTIONS.items():
+        if info.output_size == (width, height):
             return name
     return None
 

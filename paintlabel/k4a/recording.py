@@ -10,7 +10,6 @@ mode tag after a crash), paintlabel reads it and says so in ``info.warnings``.
 
 from __future__ import annotations
 
-import json
 import struct
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -301,7 +300,7 @@ def _depth_mode(path: Path, tags: dict[str, Tag], tracks: dict[str, ImageTrack],
         if depth_like is None:
             return None
         size = (depth_like.width, depth_like.height)
-        guesses = [mode for mode, mode_size in modes.DEPTH_MODES.items() if mode_size == size]
+        guesses = [mode for mode, info in modes.DEPTH_MODES.items() if info.output_size == size]
         if "depth" not in tracks and "PASSIVE_IR" in guesses:
             guesses = ["PASSIVE_IR"]
         if not guesses:
@@ -312,7 +311,7 @@ def _depth_mode(path: Path, tags: dict[str, Tag], tracks: dict[str, ImageTrack],
     mode = modes.normalise_depth_mode(value)
     if mode is None:
         raise RecordingError(f"unsupported depth mode {value!r}", path)
-    expected = modes.DEPTH_MODES[mode]
+    expected = modes.DEPTH_MODES[mode].output_size
     for key in ("depth", "ir"):
         track = tracks.get(key)
         if track is not None and (track.width, track.height) != expected:
@@ -350,14 +349,3 @@ def _calibration_text(mkv: MatroskaFile, tags: dict[str, Tag]) -> str | None:
         return None
     # kept byte for byte; a trailing NUL (some firmware) is part of the text the SDK returns
     return attachment.data.decode("utf-8", errors="surrogateescape")
-
-
-def parse_calibration_json(info: RecordingInfo) -> dict:
-    """The calibration attachment as JSON; one clear error if it is missing or broken."""
-    if info.calibration_raw is None:
-        raise RecordingError("recording has no calibration.json attachment", info.path)
-    try:
-        return json.loads(info.calibration_raw.rstrip("\x00"))
-    except ValueError as exc:
-        raise RecordingError(f"calibration.json attachment is not valid JSON ({exc})",
-                             info.path) from None

@@ -148,8 +148,8 @@ def write_synthetic_recording(path: str | Path, spec: SyntheticSpec | None = Non
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(spec.seed)
-    color_size = modes.COLOR_RESOLUTIONS[layout.color_resolution]
-    depth_size = modes.DEPTH_MODES[layout.depth_mode or "NFOV_UNBINNED"]
+    color_size = modes.COLOR_RESOLUTIONS[layout.color_resolution].output_size
+    depth_size = modes.DEPTH_MODES[layout.depth_mode or "NFOV_UNBINNED"].output_size
     texture = _painted_cloth(512)
     period_us = 1_000_000 // layout.fps
     with K4ARecordingWriter(path, layout) as writer:
