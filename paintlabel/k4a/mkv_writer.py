@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import random
 import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -56,6 +57,12 @@ class RecordingLayout:
     depth_fourcc: str = "b16g"  # "YUY2" writes the legacy little-endian variant
     track_uid_tags: bool = True  # K4A_COLOR_TRACK & co. (newer SDKs find tracks by these)
     image_block_groups: bool = False  # BlockGroups instead of SimpleBlocks (as remuxers write)
+    # k4arecorder's own file structure, for tests that want a file shaped like the device's:
+    # clusters spanning a time window (it uses 32 ms) instead of one per capture, CRC-32
+    # elements in clusters and tags, and the 1 ms timecodes of its earliest versions
+    cluster_ns: int | None = None
+    crc32: bool = False
+    timecode_scale_ns: int = TIMECODE_SCALE_NS
     extra_tags: dict[str, str] = field(default_factory=dict)
     uid_seed: int = 0
 
@@ -70,6 +77,8 @@ class RecordingLayout:
             raise ValueError(f"fps must be one of {modes.SUPPORTED_FPS}")
         if self.color_format is None and self.depth_mode is None:
             raise ValueError("a recording needs a color or a depth camera")
+        if self.timecode_scale_ns not in (1000, 1_000_000):
+            raise ValueError("timecode scale must be 1 µs or 1 ms")
 
 
 @dataclass
@@ -95,8 +104,9 @@ class K4ARecordingWriter:
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._start_offset_ns: int | None = None
         self._last_timestamp_ns = 0
+        self._pending: list[tuple[int, int, bytes]] = []  # blocks of the open time window
         self._cues: list[tuple[int, int, int]] = []  # (time, track number, cluster position)
-        self._last_cue_us: int | None = None
+        self._last_cue: int | None = None
         self._attachment_uid = self._new_uid()
         self._write_header()
 
@@ -137,13 +147,24 @@ class K4ARecordingWriter:
                 raise ValueError("this recording has no IMU track")
             payload = IMU_SAMPLE.pack(sample_ts_us * 1000, *acc, sample_ts_us * 1000, *gyro)
             blocks.append((sample_ts_us * 1000, -imu_track.number, payload))  # < 0: IMU
-        if blocks:
-            self._write_cluster(sorted(blocks, key=lambda block: block[0]))
+        blocks.sort(key=lambda block: block[0])
+        if self.layout.cluster_ns is None:
+            if blocks:
+                self._write_cluster(blocks)
+            return
+        for block in blocks:
+            if self._pending and block[0] >= self._pending[0][0] + self.layout.cluster_ns:
+                self._write_cluster(sorted(self._pending, key=lambda b: b[0]))
+                self._pending = []
+            self._pending.append(block)
 
     def close(self) -> None:
         if self._file.closed:
             return
         try:
+            if self._pending:
+                self._write_cluster(sorted(self._pending, key=lambda b: b[0]))
+                self._pending = []
             self._finish()
         finally:
             self._file.close()
@@ -268,6 +289,8 @@ class K4ARecordingWriter:
             simple = (string_element(ids.TAG_NAME, name) + string_element(ids.TAG_STRING, value))
             body += element(ids.TAG, element(ids.TARGETS, targets)
                             + element(ids.SIMPLE_TAG, simple))
+        if self.layout.crc32:
+            body = _crc32_element([body]) + body
         return element(ids.TAGS, body)
 
     # -- writing -------------------------------------------------------------------------
@@ -318,36 +341,57 @@ class K4ARecordingWriter:
         if first_ns < self._last_timestamp_ns:
             raise ValueError("captures must be written in time order")
         # a block's timecode is an int16 offset from its cluster's; split when it overflows
+        scale = self.layout.timecode_scale_ns
         groups: list[list[tuple[int, int, bytes]]] = [[]]
         for block in blocks:
-            if groups[-1] and (block[0] - groups[-1][0][0]) // 1000 > 32767:
+            if groups[-1] and (block[0] - groups[-1][0][0]) // scale > 32767:
                 groups.append([])
             groups[-1].append(block)
         for group in groups:
             self._write_one_cluster(group)
         self._last_timestamp_ns = blocks[-1][0]
 
+    def _timecode(self, time_ns: int) -> int:
+        return (time_ns - self._start_offset_ns) // self.layout.timecode_scale_ns
+
     def _write_one_cluster(self, blocks: list[tuple[int, int, bytes]]) -> None:
-        cluster_us = (blocks[0][0] - self._start_offset_ns) // 1000
+        cluster_tc = self._timecode(blocks[0][0])
         position = self._segment_position()
-        parts = [uint_element(ids.CLUSTER_TIMECODE, cluster_us)]
-        for time_ns, number, payload in blocks:
-            relative = (time_ns - self._start_offset_ns) // 1000 - cluster_us
-            header = encode_size(abs(number)) + struct.pack(">h", relative)
+        parts = [uint_element(ids.CLUSTER_TIMECODE, cluster_tc)]
+        index = 0
+        while index < len(blocks):
+            time_ns, number, payload = blocks[index]
+            header = encode_size(abs(number)) + struct.pack(">h", self._timecode(time_ns)
+                                                            - cluster_tc)
             if number > 0 and not self.layout.image_block_groups:  # SimpleBlock, key frame
                 parts.append(encode_id(ids.SIMPLE_BLOCK) + encode_size(len(header) + 1
                              + len(payload)) + header + b"\x80" + payload)
-            else:  # IMU (as k4arecorder writes it) or on request: BlockGroup with a duration
-                block = element(ids.BLOCK, header + b"\x00" + payload)
-                parts.append(element(ids.BLOCK_GROUP, block
-                                     + uint_element(ids.BLOCK_DURATION, 1)))
+                index += 1
+                continue
+            # a BlockGroup; consecutive IMU samples share one, with fixed-size lacing, as
+            # k4arecorder writes them
+            frames = [payload]
+            index += 1
+            while number < 0 and index < len(blocks) and blocks[index][1] == number:
+                frames.append(blocks[index][2])
+                index += 1
+            if len(frames) > 1:
+                body = header + b"\x04" + bytes([len(frames) - 1]) + b"".join(frames)
+            else:
+                body = header + b"\x00" + payload
+            duration = self._timecode(blocks[index - 1][0]) - self._timecode(time_ns) + 1
+            parts.append(element(ids.BLOCK_GROUP, element(ids.BLOCK, body)
+                                 + uint_element(ids.BLOCK_DURATION, duration)))
+        if self.layout.crc32:
+            parts.insert(0, _crc32_element(parts))
         body_size = sum(len(part) for part in parts)
         self._file.write(encode_id(ids.CLUSTER) + encode_size(body_size))
         for part in parts:
             self._file.write(part)
-        if self._last_cue_us is None or cluster_us >= self._last_cue_us + CUE_GAP_US:
-            self._last_cue_us = cluster_us
-            self._cues.append((cluster_us, abs(blocks[0][1]), position))
+        cue_gap = CUE_GAP_US * 1000 // self.layout.timecode_scale_ns
+        if self._last_cue is None or cluster_tc >= self._last_cue + cue_gap:
+            self._last_cue = cluster_tc
+            self._cues.append((cluster_tc, abs(blocks[0][1]), position))
 
     def _finish(self) -> None:
         out = self._file
@@ -362,13 +406,13 @@ class K4ARecordingWriter:
             out.write(element(ids.CUES, points))
         end = out.tell()
 
-        duration_us = 0
+        duration = 0
         if self._start_offset_ns is not None:
-            duration_us = (self._last_timestamp_ns - self._start_offset_ns) // 1000
-        info = element(ids.INFO, uint_element(ids.TIMECODE_SCALE, TIMECODE_SCALE_NS)
+            duration = self._timecode(self._last_timestamp_ns)
+        info = element(ids.INFO, uint_element(ids.TIMECODE_SCALE, self.layout.timecode_scale_ns)
                        + string_element(ids.MUXING_APP, f"paintlabel-{__version__}")
                        + string_element(ids.WRITING_APP, f"paintlabel-{__version__}")
-                       + float_element(ids.DURATION, float(duration_us))
+                       + float_element(ids.DURATION, float(duration))
                        + string_element(ids.TITLE, "Azure Kinect"))
         self._fill(self._info_pos, INFO_RESERVE, info)
         self._fill(self._tags_pos, self._tags_reserve, self._tags())
@@ -400,3 +444,11 @@ class K4ARecordingWriter:
         self._file.seek(position)
         self._file.write(content + (void_element(gap) if gap else b""))
         self._file.seek(end)
+
+
+def _crc32_element(parts: list[bytes]) -> bytes:
+    """EBML CRC-32 over the rest of the parent's data (IEEE CRC, stored little-endian)."""
+    crc = 0
+    for part in parts:
+        crc = zlib.crc32(part, crc)
+    return element(ids.CRC32, struct.pack("<I", crc))

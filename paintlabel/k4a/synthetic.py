@@ -156,8 +156,12 @@ def write_synthetic_recording(path: str | Path, spec: SyntheticSpec | None = Non
         for index in range(spec.captures):
             color, depth, ir = _frame(index, rng, color_size, depth_size, texture)
             has_depth = layout.depth_mode not in (None, "PASSIVE_IR")
+            timestamp_us = spec.start_us + index * period_us
+            # the IMU runs at ~1.6 kHz on the device; a few samples per frame is plenty here
+            imu = [(timestamp_us + k * period_us // 4, (0.0, 0.0, -9.81), (0.001, 0.0, 0.0))
+                   for k in range(4)] if writer.has_track("imu") else []
             writer.write_capture(
-                spec.start_us + index * period_us,
+                timestamp_us, imu=imu,
                 color=None if layout.color_format is None or index in spec.drop_color else color,
                 depth=depth if has_depth and index not in spec.drop_depth else None,
                 ir=ir if writer.has_track("ir") and index not in spec.drop_depth else None,

@@ -186,3 +186,31 @@ def test_pyav_reads_the_same_packets(tmp_path):
                 packets[packet.stream.metadata["title"]].append(bytes(packet))
     for title, key in (("COLOR", "color"), ("DEPTH", "depth"), ("IR", "ir")):
         assert packets[title] == [capture[key][1] for capture in read]
+
+
+def test_k4arecorder_file_structure_reads_the_same(tmp_path):
+    """Time-window clusters with several captures, CRC-32 elements and laced IMU groups."""
+    rng = np.random.default_rng(10)
+    frames = [images(rng) for _ in range(5)]
+
+    def captures():
+        return [dict(timestamp_us=5000 + i * PERIOD_US, color=c, depth=d,
+                     imu=[(5000 + i * PERIOD_US + k * 8000, (0.0, 0.0, 9.8), (0.0, 0.0, 0.0))
+                          for k in range(4)])
+                for i, (c, d) in enumerate(frames)]
+
+    plain = read_all(write(tmp_path / "a.mkv", layout(ir=False, imu=True), captures()))[1]
+    shaped = read_all(write(tmp_path / "b.mkv", layout(ir=False, imu=True, crc32=True,
+                                                       cluster_ns=100_000_000), captures()))[1]
+    assert shaped == plain
+
+
+def test_millisecond_timecodes(tmp_path):
+    rng = np.random.default_rng(11)
+    c, d = images(rng)
+    path = write(tmp_path / "r.mkv", layout(ir=False, timecode_scale_ns=1_000_000),
+                 [dict(timestamp_us=7_000 + i * PERIOD_US, color=c, depth=d) for i in range(3)])
+    info, read = read_all(path)
+    assert info.timecode_scale == 1_000_000
+    # block times are whole milliseconds after the start offset
+    assert [cap["depth"][0] for cap in read] == [7_000, 40_000, 73_000]

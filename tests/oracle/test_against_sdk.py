@@ -38,6 +38,12 @@ CASES = {
     "fps5_wfov": dict(fps=5, depth_mode="WFOV_2X2BINNED"),
     "imu_block_groups": dict(imu=True, image_block_groups=True),
     "names_only": dict(track_uid_tags=False),
+    # shaped like a k4arecorder file: 32 ms clusters holding several tracks (sorted by time),
+    # CRC-32 elements, laced IMU block groups, and a depth delay
+    "k4arecorder_structure": dict(cluster_ns=32_000_000, crc32=True, imu=True,
+                                  depth_delay_ns=-3_000_000),
+    # the earliest SDK versions: 1 ms timecodes and 1 s clusters
+    "ms_timecodes": dict(timecode_scale_ns=1_000_000, cluster_ns=1_000_000_000, imu=True),
 }
 
 
