@@ -4,7 +4,8 @@ FFmpeg cannot write the ``b16g`` depth tracks of Azure Kinect recordings, so pai
 writes them itself: EBML header, a Segment whose SeekHead, Info and Tags live in space
 reserved up front and are filled in on ``close()`` (as the SDK's recorder does, since the
 start offset is only known after the first frame), Tracks with BITMAPINFOHEADERs, the
-calibration attachment, one cluster per capture, and Cues. Output is deterministic: UIDs
+calibration attachment, clusters (one per capture, or k4arecorder's time windows), and
+Cues. Output is deterministic: UIDs
 come from ``uid_seed`` and no wall-clock date is written.
 """
 
@@ -13,14 +14,12 @@ from __future__ import annotations
 import os
 import random
 import struct
-import zlib
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from paintlabel import __version__
-from paintlabel.k4a import color_formats, modes
+from paintlabel.k4a import color_formats
 from paintlabel.k4a import matroska_ids as ids
 from paintlabel.k4a.ebml import (
     element,
@@ -31,65 +30,21 @@ from paintlabel.k4a.ebml import (
     uint_element,
     void_element,
 )
+from paintlabel.k4a.mkv_layout import (
+    RecordingLayout,
+    TrackSpec,
+    crc32_element,
+    make_tracks,
+    tags_element,
+    track_entry,
+)
 
-TIMECODE_SCALE_NS = 1000  # k4arecorder's: timecodes in microseconds
+__all__ = ["K4ARecordingWriter", "RecordingLayout"]
+
 SEEK_HEAD_RESERVE = 256
 INFO_RESERVE = 256
 CUE_GAP_US = 1_000_000
 IMU_SAMPLE = struct.Struct("<Q3fQ3f")  # acc timestamp ns, acc xyz, gyro timestamp ns, gyro xyz
-NS_PER_S = 1_000_000_000
-
-
-@dataclass
-class RecordingLayout:
-    """What a recording contains: the k4arecorder device configuration, more or less."""
-
-    color_format: str | None = "MJPG"  # MJPG, NV12, YUY2, BGRA; None = no color track
-    color_resolution: str = "720P"
-    depth_mode: str | None = "NFOV_UNBINNED"  # None = no depth; PASSIVE_IR = IR only
-    ir: bool = True  # k4arecorder always records IR with depth
-    fps: int = 30
-    depth_delay_ns: int = 0  # K4A_DEPTH_DELAY_NS: depth captured this long after color
-    calibration: str | None = None  # calibration.json text for the attachment
-    device_serial: str | None = "000000000000"
-    wired_sync_mode: str = "STANDALONE"
-    imu: bool = False
-    depth_fourcc: str = "b16g"  # "YUY2" writes the legacy little-endian variant
-    track_uid_tags: bool = True  # K4A_COLOR_TRACK & co. (newer SDKs find tracks by these)
-    image_block_groups: bool = False  # BlockGroups instead of SimpleBlocks (as remuxers write)
-    # k4arecorder's own file structure, for tests that want a file shaped like the device's:
-    # clusters spanning a time window (it uses 32 ms) instead of one per capture, CRC-32
-    # elements in clusters and tags, and the 1 ms timecodes of its earliest versions
-    cluster_ns: int | None = None
-    crc32: bool = False
-    timecode_scale_ns: int = TIMECODE_SCALE_NS
-    extra_tags: dict[str, str] = field(default_factory=dict)
-    uid_seed: int = 0
-
-    def validate(self) -> None:
-        if self.color_format is not None and self.color_format not in modes.COLOR_FORMATS:
-            raise ValueError(f"unknown color format {self.color_format!r}")
-        if self.color_format is not None and self.color_resolution not in modes.COLOR_RESOLUTIONS:
-            raise ValueError(f"unknown color resolution {self.color_resolution!r}")
-        if self.depth_mode is not None and self.depth_mode not in modes.DEPTH_MODES:
-            raise ValueError(f"unknown depth mode {self.depth_mode!r}")
-        if self.fps not in modes.SUPPORTED_FPS:
-            raise ValueError(f"fps must be one of {modes.SUPPORTED_FPS}")
-        if self.color_format is None and self.depth_mode is None:
-            raise ValueError("a recording needs a color or a depth camera")
-        if self.timecode_scale_ns not in (1000, 1_000_000):
-            raise ValueError("timecode scale must be 1 µs or 1 ms")
-
-
-@dataclass
-class _Track:
-    key: str
-    number: int
-    uid: int
-    name: str
-    fourcc: str | None
-    width: int = 0
-    height: int = 0
 
 
 class K4ARecordingWriter:
@@ -100,7 +55,7 @@ class K4ARecordingWriter:
         self.path = Path(path)
         self.layout = layout
         self._rng = random.Random(layout.uid_seed)
-        self._tracks = self._make_tracks()
+        self._tracks = make_tracks(layout, self._new_uid)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._start_offset_ns: int | None = None
         self._last_timestamp_ns = 0
@@ -181,27 +136,7 @@ class K4ARecordingWriter:
     def _new_uid(self) -> int:
         return self._rng.getrandbits(60) | 1  # non-zero, like the SDK's 60-bit UIDs
 
-    def _make_tracks(self) -> dict[str, _Track]:
-        layout = self.layout
-        tracks: dict[str, _Track] = {}
-
-        def add(key: str, name: str, fourcc: str | None, size: tuple[int, int] = (0, 0)):
-            tracks[key] = _Track(key, len(tracks) + 1, self._new_uid(), name, fourcc, *size)
-
-        if layout.color_format is not None:
-            add("color", "COLOR", layout.color_format,
-                modes.COLOR_RESOLUTIONS[layout.color_resolution].output_size)
-        if layout.depth_mode is not None:
-            size = modes.DEPTH_MODES[layout.depth_mode].output_size
-            if layout.depth_mode != "PASSIVE_IR":
-                add("depth", "DEPTH", layout.depth_fourcc, size)
-            if layout.ir or layout.depth_mode == "PASSIVE_IR":
-                add("ir", "IR", layout.depth_fourcc, size)
-        if layout.imu:
-            add("imu", "IMU", None)
-        return tracks
-
-    def _payload(self, track: _Track, image: np.ndarray | bytes) -> bytes:
+    def _payload(self, track: TrackSpec, image: np.ndarray | bytes) -> bytes:
         if isinstance(image, bytes | bytearray | memoryview):
             return bytes(image)
         image = np.asarray(image)
@@ -215,83 +150,9 @@ class K4ARecordingWriter:
                              f"{(track.height, track.width)}")
         return color_formats.encode_depth(image, track.fourcc)
 
-    def _track_entry(self, track: _Track) -> bytes:
-        period_ns = NS_PER_S // self.layout.fps
-        body = (uint_element(ids.TRACK_NUMBER, track.number)
-                + uint_element(ids.TRACK_UID, track.uid))
-        if track.key == "imu":
-            body += (uint_element(ids.TRACK_TYPE, ids.TRACK_TYPE_SUBTITLE)
-                     + string_element(ids.TRACK_NAME, track.name)
-                     + string_element(ids.CODEC_ID, "S_K4A/IMU"))
-            return element(ids.TRACK_ENTRY, body)
-        bit_count = modes.BIT_COUNTS[track.fourcc]
-        size_image = modes.image_bytes(track.fourcc, track.width, track.height) or 0
-        bitmap = struct.pack("<IiiHHIIiiII", 40, track.width, track.height, 1, bit_count,
-                             modes.FOURCC_BY_NAME[track.fourcc], size_image, 0, 0, 0, 0)
-        video = (uint_element(ids.PIXEL_WIDTH, track.width)
-                 + uint_element(ids.PIXEL_HEIGHT, track.height))
-        body += (uint_element(ids.TRACK_TYPE, ids.TRACK_TYPE_VIDEO)
-                 + string_element(ids.TRACK_NAME, track.name)
-                 + string_element(ids.CODEC_ID, "V_MS/VFW/FOURCC")
-                 + element(ids.CODEC_PRIVATE, bitmap)
-                 + uint_element(ids.DEFAULT_DURATION, period_ns)
-                 + element(ids.VIDEO, video))
-        return element(ids.TRACK_ENTRY, body)
-
-    def _tags(self) -> bytes:
-        layout = self.layout
-        entries: list[tuple[str, str, str, int]] = []  # name, value, target type, uid
-
-        def tag(name: str, value: str, target: str = "", uid: int = 0) -> None:
-            entries.append((name, value, target, uid))
-
-        color = self._tracks.get("color")
-        if color is not None:
-            height = modes.COLOR_RESOLUTIONS[layout.color_resolution].output_size[1]
-            if layout.track_uid_tags:
-                tag("K4A_COLOR_TRACK", str(color.uid), "TRACK", color.uid)
-            tag("K4A_COLOR_MODE", f"{layout.color_format}_{height}P", "TRACK", color.uid)
-        depth, ir = self._tracks.get("depth"), self._tracks.get("ir")
-        if layout.depth_mode == "PASSIVE_IR":
-            tag("K4A_DEPTH_MODE", layout.depth_mode)
-        elif depth is not None:
-            if layout.track_uid_tags:
-                tag("K4A_DEPTH_TRACK", str(depth.uid), "TRACK", depth.uid)
-            tag("K4A_DEPTH_MODE", layout.depth_mode, "TRACK", depth.uid)
-        if ir is not None:
-            if layout.track_uid_tags:
-                tag("K4A_IR_TRACK", str(ir.uid), "TRACK", ir.uid)
-            mode = "PASSIVE" if layout.depth_mode == "PASSIVE_IR" else "ACTIVE"
-            tag("K4A_IR_MODE", mode, "TRACK", ir.uid)
-        imu = self._tracks.get("imu")
-        if imu is not None:
-            tag("K4A_IMU_TRACK", str(imu.uid), "TRACK", imu.uid)
-            tag("K4A_IMU_MODE", "ON")
-        if color is not None and layout.depth_mode is not None:
-            tag("K4A_DEPTH_DELAY_NS", str(layout.depth_delay_ns))
-        tag("K4A_WIRED_SYNC_MODE", layout.wired_sync_mode)
-        if layout.device_serial is not None:
-            tag("K4A_DEVICE_SERIAL_NUMBER", layout.device_serial)
-        if layout.calibration is not None:
-            tag("K4A_CALIBRATION_FILE", "calibration.json", "ATTACHMENT", self._attachment_uid)
-        if self._start_offset_ns is not None:
-            tag("K4A_START_OFFSET_NS", str(self._start_offset_ns))
-        for name, value in layout.extra_tags.items():
-            tag(name, value)
-
-        body = b""
-        for name, value, target, uid in entries:
-            targets = b""
-            if target:
-                uid_id = ids.TAG_TRACK_UID if target == "TRACK" else ids.TAG_ATTACHMENT_UID
-                targets = (uint_element(ids.TARGET_TYPE_VALUE, 30 if target == "TRACK" else 50)
-                           + string_element(ids.TARGET_TYPE, target) + uint_element(uid_id, uid))
-            simple = (string_element(ids.TAG_NAME, name) + string_element(ids.TAG_STRING, value))
-            body += element(ids.TAG, element(ids.TARGETS, targets)
-                            + element(ids.SIMPLE_TAG, simple))
-        if self.layout.crc32:
-            body = _crc32_element([body]) + body
-        return element(ids.TAGS, body)
+    def _tags_element(self) -> bytes:
+        return tags_element(self.layout, self._tracks, self._attachment_uid,
+                            self._start_offset_ns)
 
     # -- writing -------------------------------------------------------------------------
     def _segment_position(self) -> int:
@@ -315,7 +176,7 @@ class K4ARecordingWriter:
         self._info_pos = out.tell()
         out.write(void_element(INFO_RESERVE))
         self._tracks_pos = out.tell()
-        out.write(element(ids.TRACKS, b"".join(self._track_entry(t)
+        out.write(element(ids.TRACKS, b"".join(track_entry(t, self.layout.fps)
                                                for t in self._tracks.values())))
         self._attachments_pos = None
         if self.layout.calibration is not None:
@@ -328,7 +189,7 @@ class K4ARecordingWriter:
         self._tags_pos = out.tell()
         # the start-offset tag is added on close; leave room for it and its 20 digits
         self._start_offset_ns = 10**19
-        self._tags_reserve = len(self._tags()) + 256
+        self._tags_reserve = len(self._tags_element()) + 256
         self._start_offset_ns = None
         out.write(void_element(self._tags_reserve))
 
@@ -383,7 +244,7 @@ class K4ARecordingWriter:
             parts.append(element(ids.BLOCK_GROUP, element(ids.BLOCK, body)
                                  + uint_element(ids.BLOCK_DURATION, duration)))
         if self.layout.crc32:
-            parts.insert(0, _crc32_element(parts))
+            parts.insert(0, crc32_element(parts))
         body_size = sum(len(part) for part in parts)
         self._file.write(encode_id(ids.CLUSTER) + encode_size(body_size))
         for part in parts:
@@ -415,7 +276,7 @@ class K4ARecordingWriter:
                        + float_element(ids.DURATION, float(duration))
                        + string_element(ids.TITLE, "Azure Kinect"))
         self._fill(self._info_pos, INFO_RESERVE, info)
-        self._fill(self._tags_pos, self._tags_reserve, self._tags())
+        self._fill(self._tags_pos, self._tags_reserve, self._tags_element())
 
         seeks = [(ids.INFO, self._info_pos), (ids.TRACKS, self._tracks_pos)]
         if self._attachments_pos is not None:
@@ -444,11 +305,3 @@ class K4ARecordingWriter:
         self._file.seek(position)
         self._file.write(content + (void_element(gap) if gap else b""))
         self._file.seek(end)
-
-
-def _crc32_element(parts: list[bytes]) -> bytes:
-    """EBML CRC-32 over the rest of the parent's data (IEEE CRC, stored little-endian)."""
-    crc = 0
-    for part in parts:
-        crc = zlib.crc32(part, crc)
-    return element(ids.CRC32, struct.pack("<I", crc))

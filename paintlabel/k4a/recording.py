@@ -18,7 +18,8 @@ from pathlib import Path
 from paintlabel.errors import RecordingError
 from paintlabel.k4a import matroska_ids as ids
 from paintlabel.k4a import modes
-from paintlabel.k4a.mkv_reader import BlockRef, Damage, MatroskaFile, Tag, TrackInfo, open_matroska
+from paintlabel.k4a.mkv_metadata import Tag, TrackInfo
+from paintlabel.k4a.mkv_reader import BlockRef, Damage, MatroskaFile, open_matroska
 from paintlabel.k4a.pairing import pair_captures, sync_delays_ns
 
 IMAGE_TRACKS = ("color", "depth", "ir")
