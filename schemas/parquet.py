@@ -37,13 +37,14 @@ class ShardWriter:
         self.statistics_columns = statistics_columns or []
         self._rows: list[dict] = []
         self._writer: pq.ParquetWriter | None = None
-        self._shard_bytes = 0
+        self._shard_bytes = 0  # image bytes already in the open shard
+        self._pending_bytes = 0  # image bytes of the buffered rows
         self._shards: list[Path] = []
         self.rows_written = 0
 
     def write(self, row: dict, nbytes: int = 0) -> None:
         self._rows.append(row)
-        self._shard_bytes += nbytes
+        self._pending_bytes += nbytes
         if len(self._rows) >= self.row_group_rows:
             self._flush()
 
@@ -56,6 +57,12 @@ class ShardWriter:
     def _flush(self) -> None:
         if not self._rows:
             return
+        if self._writer is not None and (
+                self._shard_bytes + self._pending_bytes > self.max_shard_bytes):
+            # start a new shard rather than let this row group push the open one past the cap
+            self._writer.close()
+            self._writer = None
+            self._shard_bytes = 0
         if self._writer is None:
             path = self.directory / f".{self.prefix}-{len(self._shards):05d}.parquet"
             self._writer = pq.ParquetWriter(
@@ -65,11 +72,9 @@ class ShardWriter:
         table = pa.Table.from_pylist(self._rows, schema=self.schema)
         self._writer.write_table(table, row_group_size=len(self._rows))
         self.rows_written += len(self._rows)
+        self._shard_bytes += self._pending_bytes
         self._rows = []
-        if self._shard_bytes >= self.max_shard_bytes:
-            self._writer.close()
-            self._writer = None
-            self._shard_bytes = 0
+        self._pending_bytes = 0
 
     def close(self) -> list[Path]:
         """Flush, close and give shards their final ``-NNNNN-of-NNNNN`` names."""

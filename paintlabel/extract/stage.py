@@ -207,7 +207,7 @@ def _run(recording: K4ARecording, config: ExtractConfig, keys: list[str], name: 
                 yield RawCapture(name, capture.index, images)
 
     bar = tqdm(desc=f"extract {name}", unit="capture", disable=not config.progress,
-               leave=False)
+               leave=False, total=_expected_captures(recording, config))
     try:
         for encoded in _encode_all(raw_captures(), formats, config.workers, rerun is not None):
             for key in encoded.corrupt:
@@ -231,6 +231,15 @@ def _run(recording: K4ARecording, config: ExtractConfig, keys: list[str], name: 
         if count:
             summary.warnings.append(f"{config.recording}: {count} malformed {key} frames left "
                                     "out")
+
+
+def _expected_captures(recording: K4ARecording, config: ExtractConfig) -> int | None:
+    duration = recording.estimated_duration_s()
+    if duration is None:
+        return None
+    end = duration if config.end_s is None else min(config.end_s, duration)
+    span = max(end - (config.start_s or 0.0), 0.0)
+    return int(span * recording.info.fps) // config.every + 1
 
 
 def _encode_all(raws: Iterator[RawCapture], formats: dict[str, TrackFormat], workers: int,

@@ -104,6 +104,25 @@ class MatroskaFile:
         for start, end in self.clusters:
             yield from self._cluster_blocks(start, end)
 
+    def cluster_timecode(self, index: int) -> int | None:
+        """The Timecode of cluster ``index`` (a cheap look at its first children), if readable."""
+        start, end = self.clusters[index]
+        pos = start
+        try:
+            while pos < end:
+                header = self._header(pos, end)
+                if header is None or header[1] == UNKNOWN_SIZE:
+                    return None
+                element_id, size, header_len = header
+                if element_id == ids.CLUSTER_TIMECODE and size <= 8:
+                    return decode_uint(self.read(pos + header_len, size))
+                if element_id not in (ids.CRC32, ids.VOID):
+                    return None  # the timecode comes first, after an optional CRC-32
+                pos += header_len + size
+        except (EbmlError, RecordingError):
+            return None
+        return None
+
     # -- internals -----------------------------------------------------------------------
     def _note_damage(self, at: int, reason: str, end: int | None = None) -> None:
         if self.damage is None:

@@ -113,6 +113,16 @@ class K4ARecording:
         """Set once iteration reaches damaged data (a truncated or corrupt recording)."""
         return self._mkv.damage
 
+    def estimated_duration_s(self) -> float | None:
+        """Seconds from the first to the last cluster (for progress bars; None if unknown)."""
+        mkv = self._mkv
+        if not mkv.clusters:
+            return None
+        first, last = mkv.cluster_timecode(0), mkv.cluster_timecode(len(mkv.clusters) - 1)
+        if first is None or last is None or last < first:
+            return None
+        return (last - first) * mkv.timecode_scale / 1e9
+
     def read(self, image: ImageRef) -> bytes:
         return self._mkv.read(image.block.offset, image.block.size)
 
