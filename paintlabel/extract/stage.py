@@ -239,7 +239,7 @@ def _expected_captures(recording: K4ARecording, config: ExtractConfig) -> int | 
         return None
     end = duration if config.end_s is None else min(config.end_s, duration)
     span = max(end - (config.start_s or 0.0), 0.0)
-    return int(span * recording.info.fps) // config.every + 1
+    return round(span * recording.info.fps) // config.every + 1
 
 
 def _encode_all(raws: Iterator[RawCapture], formats: dict[str, TrackFormat], workers: int,

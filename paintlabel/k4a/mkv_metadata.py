@@ -54,84 +54,59 @@ def parse_info(data: bytes) -> int | None:
     return scale
 
 
+def _fields(data: bytes, start: int = 0, end: int | None = None) -> dict[int, bytes]:
+    """The children of a master element by id (the first of each id, as the SDK's GetChild)."""
+    fields: dict[int, bytes] = {}
+    for child_id, child_start, child_end in iter_children(data, start, end):
+        fields.setdefault(child_id, data[child_start:child_end])
+    return fields
+
+
+def _each(data: bytes, wanted_id: int):
+    for child_id, start, end in iter_children(data):
+        if child_id == wanted_id:
+            yield _fields(data, start, end)
+
+
 def parse_tracks(data: bytes) -> list[TrackInfo]:
     tracks = []
-    for child_id, start, end in iter_children(data):
-        if child_id != ids.TRACK_ENTRY:
-            continue
-        values: dict[int, bytes] = {}
-        width = height = 0
-        for entry_id, s, e in iter_children(data, start, end):
-            if entry_id == ids.VIDEO:
-                for video_id, vs, ve in iter_children(data, s, e):
-                    if video_id == ids.PIXEL_WIDTH:
-                        width = decode_uint(data[vs:ve])
-                    elif video_id == ids.PIXEL_HEIGHT:
-                        height = decode_uint(data[vs:ve])
-            else:
-                values[entry_id] = data[s:e]
-        tracks.append(
-            TrackInfo(
-                number=decode_uint(values.get(ids.TRACK_NUMBER, b"")),
-                uid=decode_uint(values.get(ids.TRACK_UID, b"")),
-                name=decode_string(values.get(ids.TRACK_NAME, b"")),
-                track_type=decode_uint(values.get(ids.TRACK_TYPE, b"")),
-                codec_id=decode_string(values.get(ids.CODEC_ID, b"")),
-                codec_private=bytes(values.get(ids.CODEC_PRIVATE, b"")),
-                default_duration_ns=decode_uint(values.get(ids.DEFAULT_DURATION, b"")),
-                width=width,
-                height=height,
-            )
-        )
+    for entry in _each(data, ids.TRACK_ENTRY):
+        video = _fields(entry.get(ids.VIDEO, b""))
+        tracks.append(TrackInfo(
+            number=decode_uint(entry.get(ids.TRACK_NUMBER, b"")),
+            uid=decode_uint(entry.get(ids.TRACK_UID, b"")),
+            name=decode_string(entry.get(ids.TRACK_NAME, b"")),
+            track_type=decode_uint(entry.get(ids.TRACK_TYPE, b"")),
+            codec_id=decode_string(entry.get(ids.CODEC_ID, b"")),
+            codec_private=bytes(entry.get(ids.CODEC_PRIVATE, b"")),
+            default_duration_ns=decode_uint(entry.get(ids.DEFAULT_DURATION, b"")),
+            width=decode_uint(video.get(ids.PIXEL_WIDTH, b"")),
+            height=decode_uint(video.get(ids.PIXEL_HEIGHT, b"")),
+        ))
     return tracks
 
 
 def parse_tags(data: bytes) -> list[Tag]:
     """Each Tag with its first SimpleTag, the one the SDK looks at."""
     tags = []
-    for child_id, start, end in iter_children(data):
-        if child_id != ids.TAG:
+    for tag in _each(data, ids.TAG):
+        if ids.SIMPLE_TAG not in tag:
             continue
-        target_type, track_uid, attachment_uid = "", 0, 0
-        simple: tuple[str, str] | None = None
-        for tag_child, s, e in iter_children(data, start, end):
-            if tag_child == ids.TARGETS:
-                for target_child, ts, te in iter_children(data, s, e):
-                    if target_child == ids.TARGET_TYPE:
-                        target_type = decode_string(data[ts:te])
-                    elif target_child == ids.TAG_TRACK_UID:
-                        track_uid = decode_uint(data[ts:te])
-                    elif target_child == ids.TAG_ATTACHMENT_UID:
-                        attachment_uid = decode_uint(data[ts:te])
-            elif tag_child == ids.SIMPLE_TAG and simple is None:
-                name = value = ""
-                for simple_child, ss, se in iter_children(data, s, e):
-                    if simple_child == ids.TAG_NAME:
-                        name = decode_string(data[ss:se])
-                    elif simple_child == ids.TAG_STRING:
-                        value = decode_string(data[ss:se])
-                simple = (name, value)
-        if simple is not None:
-            tags.append(Tag(simple[0], simple[1], target_type, track_uid, attachment_uid))
+        simple = _fields(tag[ids.SIMPLE_TAG])
+        targets = _fields(tag.get(ids.TARGETS, b""))
+        tags.append(Tag(
+            name=decode_string(simple.get(ids.TAG_NAME, b"")),
+            value=decode_string(simple.get(ids.TAG_STRING, b"")),
+            target_type=decode_string(targets.get(ids.TARGET_TYPE, b"")),
+            track_uid=decode_uint(targets.get(ids.TAG_TRACK_UID, b"")),
+            attachment_uid=decode_uint(targets.get(ids.TAG_ATTACHMENT_UID, b"")),
+        ))
     return tags
 
 
 def parse_attachments(data: bytes) -> list[Attachment]:
-    attachments = []
-    for child_id, start, end in iter_children(data):
-        if child_id != ids.ATTACHED_FILE:
-            continue
-        name = mime = ""
-        uid = 0
-        payload = b""
-        for file_child, s, e in iter_children(data, start, end):
-            if file_child == ids.FILE_NAME:
-                name = decode_string(data[s:e])
-            elif file_child == ids.FILE_MIME_TYPE:
-                mime = decode_string(data[s:e])
-            elif file_child == ids.FILE_UID:
-                uid = decode_uint(data[s:e])
-            elif file_child == ids.FILE_DATA:
-                payload = bytes(data[s:e])
-        attachments.append(Attachment(name, mime, uid, payload))
-    return attachments
+    return [Attachment(name=decode_string(attached.get(ids.FILE_NAME, b"")),
+                       mime_type=decode_string(attached.get(ids.FILE_MIME_TYPE, b"")),
+                       uid=decode_uint(attached.get(ids.FILE_UID, b"")),
+                       data=bytes(attached.get(ids.FILE_DATA, b"")))
+            for attached in _each(data, ids.ATTACHED_FILE)]
