@@ -22,60 +22,21 @@ from paintlabel.k4a import modes
 from paintlabel.k4a.mkv_writer import K4ARecordingWriter, RecordingLayout
 
 
-def _camera(location: str, purpose: str, parameters: list[float], rotation: list[float],
-            translation: list[float], sensor: tuple[int, int], metric_radius: float) -> dict:
-    return {
-        "Intrinsics": {"ModelParameterCount": 14, "ModelParameters": parameters,
-                       "ModelType": "CALIBRATION_LensDistortionModelBrownConrady"},
-        "Location": location, "Purpose": purpose, "MetricRadius": metric_radius,
-        "Rt": {"Rotation": rotation, "Translation": translation},
-        "SensorHeight": sensor[1], "SensorWidth": sensor[0],
-        "Shutter": "CALIBRATION_ShutterTypeUndefined",
-        "ThermalAdjustmentParams": {"Params": [0.0] * 12},
-    }
-
-
-def _inertial(sensor_type: str, translation: list[float]) -> dict:
-    return {
-        "BiasTemperatureModel": [0.0] * 12, "BiasUncertainty": [1e-4] * 3,
-        "Id": "CALIBRATION_InertialSensorId_LSM6DSM",
-        "MixingMatrixTemperatureModel": [v for i in range(9)
-                                         for v in ((1.0 if i in (0, 4, 8) else 0.0), 0, 0, 0)],
-        "ModelTypeMask": 16, "Noise": [1e-3] * 3 + [0.0] * 3,
-        "Rt": {"Rotation": [0, 0.1, -1, -1, 0, 0, 0, 1, 0.1], "Translation": translation},
-        "SecondOrderScaling": [0.0] * 9, "SensorType": sensor_type,
-        "TemperatureBounds": [5, 60], "TemperatureC": 0,
-    }
-
-
-def synthetic_calibration() -> dict:
-    """A made-up but complete Azure Kinect calibration (the SDK's parser accepts it):
-    round-number intrinsics with mild distortion, the color camera 32 mm beside the depth
-    camera and tilted ~5 degrees, as on the device."""
-    tilt = np.deg2rad(5.0)
-    rotation = [1.0, 0.0, 0.0, 0.0, float(np.cos(tilt)), float(np.sin(tilt)),
-                0.0, float(-np.sin(tilt)), float(np.cos(tilt))]
-    depth = _camera("CALIBRATION_CameraLocationD0", "CALIBRATION_CameraPurposeDepth",
-                    [0.5, 0.5, 0.49, 0.49, 0.5, -0.02, 0.0, 0.85, 0.08, -0.01, 0, 0, 0, 0],
-                    [1, 0, 0, 0, 1, 0, 0, 0, 1], [0, 0, 0], (1024, 1024), 1.74)
-    color = _camera("CALIBRATION_CameraLocationPV0", "CALIBRATION_CameraPurposePhotoVideo",
-                    [0.5, 0.5, 0.48, 0.64, 0.1, -0.1, 0.05, 0.0, 0.0, 0.0, 0, 0, 0, 0],
-                    rotation, [-0.032, -0.002, 0.004], (4096, 3072), 0.0)
-    return {"CalibrationInformation": {
-        "Cameras": [depth, color],
-        "InertialSensors": [_inertial("CALIBRATION_InertialSensorType_Gyro", [0, 0, 0]),
-                            _inertial("CALIBRATION_InertialSensorType_Accelerometer",
-                                      [-0.05, 0.0035, 0.0013])],
-        "Metadata": {"SerialId": "000000000000", "DeviceName": "paintlabel-synthetic",
-                     "Version": {"Major": 1, "Minor": 2}},
-    }}
-
-
 def default_calibration_text() -> str:
-    """The synthetic calibration as compact JSON, as a recording's attachment holds it."""
-    import json
+    """A made-up but complete Azure Kinect calibration (the SDK's parser accepts it): round
+    intrinsics with mild distortion, the color camera 32 mm beside the depth camera and
+    tilted 5 degrees, as on the device. Compact JSON, as a recording's attachment holds it."""
+    from paintlabel.calibration import Extrinsics
+    from paintlabel.calibration.device_json import PinholeLens, device_calibration_json
 
-    return json.dumps(synthetic_calibration(), separators=(",", ":"))
+    tilt = np.deg2rad(5.0)
+    rotation = np.array([[1.0, 0.0, 0.0], [0.0, np.cos(tilt), np.sin(tilt)],
+                         [0.0, -np.sin(tilt), np.cos(tilt)]])
+    depth = PinholeLens(504.0, 504.0, 319.5, 331.5, (0.5, -0.02, 0.0, 0.85, 0.08, -0.01, 0, 0))
+    color = PinholeLens(614.4, 614.4, 639.5, 359.5, (0.1, -0.1, 0.05, 0, 0, 0, 0, 0),
+                        metric_radius=0.0)
+    return device_calibration_json(depth, color, Extrinsics(rotation, np.array([-32.0, -2.0,
+                                                                                4.0])))
 
 
 @dataclass
