@@ -1,0 +1,181 @@
+"""The MuJoCo scene: a dark matte table, the cloth, the Kinect rig — and, later, a robot.
+
+``ClothScene`` owns one compiled model and its data. It knows the cloth's vertices (their
+world positions and their UV on the flat cloth), places the cloth, pins vertices to scripted
+"hands" (kinematic constraints: a held vertex follows the hand exactly), steps the physics
+and notices when it goes unstable. Rendering lives in ``render.py`` and works from a bare
+``qpos``, so frames can be rendered in other processes than the one simulating.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede `import mujoco`
+
+import cv2  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from sim_robot.camera import COLOR_SIZE, KinectRig  # noqa: E402
+from sim_robot.cloth import ClothConfig  # noqa: E402
+from sim_robot.paint import Paint, label_texture, paint_classes, paint_texture  # noqa: E402
+
+TABLE_GROUP = 1  # hidden in the ground-truth render
+TEXTURE_PX = 512
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    cloth: ClothConfig = field(default_factory=ClothConfig)
+    paint: Paint | None = field(default_factory=Paint)  # None: the plain cloth
+    cloth_rgb: tuple[int, int, int] = (236, 236, 232)
+    table_rgb: tuple[int, int, int] = (46, 43, 40)
+    workspace_m: float = 0.6
+    rig: KinectRig = field(default_factory=KinectRig)
+    timestep_s: float = 0.004
+    # 50 CG iterations: half the cost of 100 with no more penetration in crumpled drops
+    solver_iterations: int = 50
+
+    def validate(self) -> list[str]:
+        problems = self.cloth.validate()
+        if self.cloth.side_m > self.workspace_m:
+            problems.append(f"cloth ({self.cloth.side_m} m) is larger than the workspace "
+                            f"({self.workspace_m} m)")
+        if not 0.2 <= self.workspace_m <= 1.0:
+            problems.append(f"workspace {self.workspace_m} m is outside 0.2..1.0 m")
+        return problems
+
+
+def _rgba(rgb: tuple[int, int, int]) -> str:
+    return " ".join(f"{c / 255:.4f}" for c in rgb) + " 1"
+
+
+def scene_xml(config: SceneConfig, texture_dir: Path) -> str:
+    classes = paint_classes(config.cloth.side_m, config.paint, TEXTURE_PX)
+    paint_png, label_png = texture_dir / "paint.png", texture_dir / "label.png"
+    # MuJoCo reads PNG rows top-down like everyone else; only their RGB order matters here
+    cv2.imwrite(str(paint_png), paint_texture(classes, config.paint, config.cloth_rgb)[:, :, ::-1])
+    cv2.imwrite(str(label_png), label_texture(classes)[:, :, ::-1])
+    table = 2.4  # wider than both cameras see at the table, so every depth pixel hits it
+    return f"""
+<mujoco model="paintlabel-cloth">
+  <compiler autolimits="true"/>
+  <option timestep="{config.timestep_s:.9g}" solver="CG" iterations="{config.solver_iterations}"
+          integrator="discrete"/>
+  <visual>
+    <global offwidth="{COLOR_SIZE[0]}" offheight="{COLOR_SIZE[1]}"/>
+    <quality shadowsize="0"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.25 0.25 0.25" specular="0 0 0"/>
+    <rgba haze="0 0 0 1"/>
+  </visual>
+  <asset>
+    <texture name="paint" type="2d" file="{paint_png}"/>
+    <texture name="label" type="2d" file="{label_png}"/>
+    <material name="cloth" texture="paint" rgba="1 1 1 1" specular="0" shininess="0"/>
+    <material name="label" texture="label" rgba="1 1 1 1" emission="1" specular="0"
+              shininess="0"/>
+    <material name="table" rgba="{_rgba(config.table_rgb)}" specular="0" shininess="0"/>
+  </asset>
+  <worldbody>
+    <light name="overhead" pos="0 0 1.6" dir="0 0 -1" directional="true" castshadow="false"
+           diffuse="0.55 0.55 0.55" specular="0 0 0"/>
+    <geom name="table" type="box" size="{table / 2:.4f} {table / 2:.4f} 0.05" pos="0 0 -0.05"
+          material="table" group="{TABLE_GROUP}"/>
+    {config.cloth.flexcomp_xml("cloth", config.cloth.radius_m)}
+    {config.rig.mujoco_cameras_xml()}
+  </worldbody>
+</mujoco>"""
+
+
+class ClothScene:
+    """One compiled scene and its simulation state."""
+
+    def __init__(self, config: SceneConfig):
+        self.config = config
+        with tempfile.TemporaryDirectory(prefix="paintlabel-scene-") as tmp:
+            self.model = mujoco.MjModel.from_xml_string(scene_xml(config, Path(tmp)))
+        self.data = mujoco.MjData(self.model)
+        model = self.model
+        vertex_bodies = model.flex_vertbodyid[: model.flex_vertnum[0]]
+        joints = model.body_jntadr[vertex_bodies]
+        self._qpos_index = (model.jnt_qposadr[joints][:, None] + np.arange(3)).astype(np.intp)
+        self._qvel_index = (model.jnt_dofadr[joints][:, None] + np.arange(3)).astype(np.intp)
+        self._rest = model.body_pos[vertex_bodies].copy()  # qpos = 0 puts a vertex here
+        self.vertex_uv = config.cloth.vertex_uv()
+        self.material_ids = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, name)
+                             for name in ("cloth", "label")}
+        self.base_light = model.light_diffuse.copy()
+        mujoco.mj_forward(model, self.data)
+        self._warnings = self._warning_count()
+
+    @property
+    def n_vertices(self) -> int:
+        return len(self._rest)
+
+    def positions(self) -> np.ndarray:
+        """(N, 3) world positions of the cloth's vertices (metres)."""
+        return self.data.qpos[self._qpos_index] + self._rest
+
+    def velocities(self) -> np.ndarray:
+        return self.data.qvel[self._qvel_index]
+
+    def set_positions(self, positions: np.ndarray, velocities: np.ndarray | None = None) -> None:
+        self.data.qpos[self._qpos_index] = positions - self._rest
+        self.data.qvel[self._qvel_index] = 0.0 if velocities is None else velocities
+
+    def place_flat(self, center_xy: np.ndarray, angle_rad: float) -> None:
+        """The cloth flat on the table, centred at ``center_xy``, rotated by ``angle_rad``."""
+        side = self.config.cloth.side_m
+        local = self.vertex_uv - side / 2
+        c, s = np.cos(angle_rad), np.sin(angle_rad)
+        xy = local @ np.array([[c, s], [-s, c]]) + center_xy
+        height = np.full((len(xy), 1), self.config.cloth.radius_m)
+        mujoco.mj_resetData(self.model, self.data)
+        self.set_positions(np.hstack([xy, height]))
+        mujoco.mj_forward(self.model, self.data)
+        self._warnings = self._warning_count()
+
+    def pin(self, vertices: np.ndarray, targets: np.ndarray, velocity: np.ndarray) -> None:
+        """Held vertices follow their hand: position and velocity set before a step."""
+        self.data.qpos[self._qpos_index[vertices]] = targets - self._rest[vertices]
+        self.data.qvel[self._qvel_index[vertices]] = velocity
+
+    def step(self) -> None:
+        mujoco.mj_step(self.model, self.data)
+
+    def get_state(self) -> np.ndarray:
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, state, spec)
+        return state
+
+    def set_state(self, state: np.ndarray) -> None:
+        mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+        mujoco.mj_forward(self.model, self.data)
+        self._warnings = self._warning_count()
+
+    def set_light(self, gain: float) -> None:
+        """Scale the overhead light: the mild lighting variation between episodes."""
+        self.model.light_diffuse[:] = self.base_light * gain
+
+    def _warning_count(self) -> int:
+        return int(sum(w.number for w in self.data.warning))
+
+    def instability(self) -> str | None:
+        """Why the simulation can no longer be trusted, or None."""
+        positions = self.positions()
+        if not np.all(np.isfinite(self.data.qpos)) or not np.all(np.isfinite(self.data.qvel)):
+            return "NaN in the state"
+        if self._warning_count() > self._warnings:
+            return "MuJoCo reported a warning (bad acceleration or too many contacts)"
+        if positions[:, 2].min() < -0.02:  # 2 cm into the table top: through it, not a dent
+            return "cloth passed through the table"
+        if np.abs(positions[:, :2]).max() > 1.0 or positions[:, 2].max() > 1.0:
+            return "cloth left the scene"
+        if np.abs(self.velocities()).max() > 20.0:
+            return "cloth vertices moving faster than 20 m/s"
+        return None
