@@ -62,3 +62,25 @@ class RerunLog:
     def depth_image(self, entity: str, depth_mm: np.ndarray) -> None:
         self.stream.log(entity, self._rr.DepthImage(np.asarray(depth_mm, dtype=np.uint16),
                                                     meter=1000.0))
+
+    # -- 3-D scenes ----------------------------------------------------------------------
+    def camera(self, entity: str, camera_matrix: np.ndarray, size: tuple[int, int],
+               rotation: np.ndarray, position: np.ndarray) -> None:
+        """A pinhole camera (OpenCV axes: x right, y down, z forward) posed in its parent."""
+        rr = self._rr
+        self.stream.log(entity, rr.Transform3D(translation=position, mat3x3=rotation),
+                        static=True)
+        self.stream.log(entity, rr.Pinhole(image_from_camera=camera_matrix, width=size[0],
+                                           height=size[1], camera_xyz=rr.ViewCoordinates.RDF),
+                        static=True)
+
+    def box(self, entity: str, center, half_size, rgb: tuple[int, int, int]) -> None:
+        self.stream.log(entity, self._rr.Boxes3D(centers=[center], half_sizes=[half_size],
+                                                 colors=[rgb], fill_mode="solid"), static=True)
+
+    def mesh(self, entity: str, vertices: np.ndarray, triangles: np.ndarray,
+             texcoords: np.ndarray | None = None, texture_rgb: np.ndarray | None = None) -> None:
+        self.stream.log(entity, self._rr.Mesh3D(vertex_positions=vertices,
+                                                triangle_indices=triangles,
+                                                vertex_texcoords=texcoords,
+                                                albedo_texture=texture_rgb))

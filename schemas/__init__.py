@@ -8,5 +8,7 @@ read and write Parquet only through these, so a contract changes in exactly one 
 from schemas.contract import Contract, read_contract_metadata
 from schemas.frames import FRAMES_V1, FrameMetadata
 from schemas.images import IMAGE_TYPE
+from schemas.truth import TRUTH_V1
 
-__all__ = ["Contract", "FRAMES_V1", "FrameMetadata", "IMAGE_TYPE", "read_contract_metadata"]
+__all__ = ["Contract", "FRAMES_V1", "FrameMetadata", "IMAGE_TYPE", "TRUTH_V1",
+           "read_contract_metadata"]

@@ -11,6 +11,8 @@ def hf_feature(arrow_type: pa.DataType) -> dict:
     """The ``datasets`` feature description of a column type (for the ``huggingface`` key)."""
     if arrow_type == IMAGE_TYPE:
         return {"_type": "Image"}
+    if pa.types.is_list(arrow_type):
+        return {"feature": hf_feature(arrow_type.value_type), "_type": "Sequence"}
     names = {pa.string(): "string", pa.int32(): "int32", pa.int64(): "int64",
              pa.float32(): "float32", pa.float64(): "float64", pa.bool_(): "bool"}
     if arrow_type not in names:

@@ -59,6 +59,7 @@ class SimFrame:
     episode: int
     kind: str
     held: bool
+    light_gain: float = 1.0
 
 
 @dataclass
@@ -211,7 +212,7 @@ def _run(scene: ClothScene, episode: Episode, steps_per_frame: int, episode_inde
                 return frames, problem
             frames.append(SimFrame(start_index + len(frames), scene.data.qpos.copy(),
                                    scene.positions().astype(np.float32), episode_index,
-                                   episode.kind, holding))
+                                   episode.kind, holding, episode.light_gain))
             if len(frames) >= limit:
                 break
     return frames, None

@@ -32,6 +32,8 @@ class SceneRenderer:
     def __init__(self, scene: ClothScene):
         self.scene = scene
         model = scene.model
+        # its own MjData: rendering a stored state must not disturb the running simulation
+        self.data = mujoco.MjData(model)
         self._color = mujoco.Renderer(model, COLOR_SIZE[1], COLOR_SIZE[0])
         self._depth = mujoco.Renderer(model, DEPTH_SIZE[1], DEPTH_SIZE[0])
         self._depth.enable_depth_rendering()
@@ -43,12 +45,14 @@ class SceneRenderer:
         for renderer in (self._color, self._depth, self._label):
             renderer.close()
 
-    def render(self, qpos: np.ndarray | None = None) -> RenderedFrame:
-        scene, model, data = self.scene, self.scene.model, self.scene.data
-        if qpos is not None:
-            data.qpos[:] = qpos
-            mujoco.mj_kinematics(model, data)
-            mujoco.mj_flex(model, data)
+    def render(self, qpos: np.ndarray, light_gain: float = 1.0) -> RenderedFrame:
+        scene, model, data = self.scene, self.scene.model, self.data
+        data.qpos[:] = qpos
+        # just what drawing needs: body and camera poses, flex vertices (no collisions)
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        mujoco.mj_flex(model, data)
+        scene.set_light(light_gain)
         self._color.update_scene(data, "color")
         color = self._color.render()
         self._depth.update_scene(data, "depth")
@@ -65,7 +69,7 @@ class SceneRenderer:
             model.flex_matid[:] = scene.material_ids["label"]
             model.light_active[:] = 0
             model.vis.headlight.active = 0
-            self._label.update_scene(scene.data, "depth", scene_option=self._label_option)
+            self._label.update_scene(self.data, "depth", scene_option=self._label_option)
             rgb = self._label.render()
         finally:
             model.flex_matid[:], model.light_active[:] = saved[0], saved[1]

@@ -37,6 +37,8 @@ class SceneConfig:
     workspace_m: float = 0.6
     rig: KinectRig = field(default_factory=KinectRig)
     timestep_s: float = 0.004
+    # more bodies for the same world: test markers now, the robot later
+    extra_worldbody_xml: str = ""
     # 50 CG iterations: half the cost of 100 with no more penetration in crumpled drops
     solver_iterations: int = 50
 
@@ -87,6 +89,7 @@ def scene_xml(config: SceneConfig, texture_dir: Path) -> str:
           material="table" group="{TABLE_GROUP}"/>
     {config.cloth.flexcomp_xml("cloth", config.cloth.radius_m)}
     {config.rig.mujoco_cameras_xml()}
+    {config.extra_worldbody_xml}
   </worldbody>
 </mujoco>"""
 

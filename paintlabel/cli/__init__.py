@@ -38,8 +38,9 @@ def _root(
 
 
 def _register() -> None:
-    from paintlabel.cli import extract_cmd
+    from paintlabel.cli import extract_cmd, simulate_cmd
 
+    simulate_cmd.register(app)
     extract_cmd.register(app)
 
 

@@ -1,0 +1,95 @@
+"""Settings of the simulate stage, checked before any simulation runs."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from paintlabel.errors import PaintlabelError
+from paintlabel.k4a.modes import SUPPORTED_FPS
+
+DEFAULT_OUT = Path("datasets/sim/recordings/sim.mkv")
+PAINTS = ("paper", "none")
+
+
+def parse_color(text: str) -> tuple[int, int, int]:
+    """``#RRGGBB`` or ``R,G,B`` (0-255) -> an RGB tuple."""
+    value = text.strip()
+    try:
+        if value.startswith("#") and len(value) == 7:
+            return tuple(int(value[i:i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+        parts = [int(p) for p in value.split(",")]
+        if len(parts) == 3 and all(0 <= p <= 255 for p in parts):
+            return tuple(parts)  # type: ignore[return-value]
+    except ValueError:
+        pass
+    raise PaintlabelError(f"--cloth-color {text!r} is not '#RRGGBB' or 'R,G,B'")
+
+
+@dataclass
+class SimulateConfig:
+    out: Path = DEFAULT_OUT
+    seconds: float = 60.0
+    fps: int = 5
+    seed: int = 0
+    paint: str = "paper"  # "none": the plain cloth used for grasp evaluation
+    cloth_size_m: float = 0.305
+    cloth_color: str = "#ECECE8"
+    vertices: int = 15
+    ir: bool = False
+    workers: int = 1
+    overwrite: bool = False
+    rrd: Path | None = None
+    progress: bool = True
+
+    @property
+    def captures(self) -> int:
+        return max(1, round(self.seconds * self.fps))
+
+    @property
+    def truth_path(self) -> Path:
+        return Path(self.out).with_suffix(".truth.parquet")
+
+    def validate(self) -> None:
+        """One clear line for the first nonsense setting; nothing has been simulated yet."""
+        if not self.seconds > 0:
+            raise PaintlabelError(f"--seconds must be positive (got {self.seconds})")
+        if self.fps <= 0:
+            raise PaintlabelError(f"--fps must be positive (got {self.fps})")
+        if self.fps not in SUPPORTED_FPS:
+            raise PaintlabelError(f"--fps {self.fps} is not an Azure Kinect rate (5, 15 or 30)")
+        if self.paint not in PAINTS:
+            raise PaintlabelError(f"--paint must be one of {', '.join(PAINTS)} (got "
+                                  f"{self.paint!r})")
+        if self.workers < 1:
+            raise PaintlabelError(f"--workers must be at least 1 (got {self.workers})")
+        parse_color(self.cloth_color)
+        problems = self.scene_config().validate()
+        if problems:
+            raise PaintlabelError(problems[0])
+        out = Path(self.out)
+        if out.suffix.lower() != ".mkv":
+            raise PaintlabelError("the recording must be a .mkv file", out)
+        for path in (out, self.truth_path):
+            if path.exists() and not self.overwrite:
+                raise PaintlabelError("exists (use --overwrite to replace it)", path)
+            if path.is_dir():
+                raise PaintlabelError("is a folder, not a file", path)
+        parent = out.parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PaintlabelError(f"cannot create the output folder ({exc.strerror})",
+                                  parent) from None
+        if not os.access(parent, os.W_OK):
+            raise PaintlabelError("output folder is not writable", parent)
+
+    def scene_config(self):
+        from sim_robot.cloth import ClothConfig
+        from sim_robot.paint import Paint
+        from sim_robot.scene import SceneConfig
+
+        return SceneConfig(cloth=ClothConfig(side_m=self.cloth_size_m, vertices=self.vertices),
+                           paint=Paint() if self.paint == "paper" else None,
+                           cloth_rgb=parse_color(self.cloth_color))

@@ -1,0 +1,206 @@
+"""The simulate stage: physics in this process, rendering here or in worker processes, the
+recording written through paintlabel's Matroska writer and the ground truth beside it."""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+from tqdm import tqdm
+
+from paintlabel import __version__
+from paintlabel.errors import PaintlabelError
+from paintlabel.k4a.mkv_writer import K4ARecordingWriter, RecordingLayout
+from paintlabel.simulate.capture import (
+    SimulatedCapture,
+    init_worker,
+    render_capture,
+    render_in_worker,
+)
+from paintlabel.simulate.config import SimulateConfig
+from schemas.truth import TRUTH_V1
+
+START_US = 200_000  # first device timestamp, like a real recording's start offset
+TRUTH_ROW_GROUP = 100
+
+
+@dataclass
+class SimulateSummary:
+    out: Path
+    truth: Path
+    captures: int = 0
+    episodes: int = 0
+    discarded: int = 0
+    kinds: dict[str, int] = field(default_factory=dict)
+    reasons: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def line(self) -> str:
+        kinds = ", ".join(f"{kind} {count}" for kind, count in sorted(self.kinds.items()))
+        rate = self.captures / self.seconds if self.seconds > 0 else 0.0
+        return (f"simulated {self.captures} captures ({self.episodes} episodes: {kinds}; "
+                f"{self.discarded} discarded as unstable) to {self.out} and {self.truth.name} "
+                f"in {self.seconds:.1f} s ({rate:.2f} captures/s)")
+
+
+def simulate(config: SimulateConfig) -> SimulateSummary:
+    config.validate()
+    try:
+        from sim_robot.episodes import SimulationReport, simulate_frames
+        from sim_robot.render import SceneRenderer
+        from sim_robot.scene import ClothScene
+    except ImportError as exc:  # MuJoCo missing or without a GL backend
+        raise PaintlabelError(f"the simulator needs MuJoCo with headless rendering ({exc})"
+                              ) from None
+    started = time.perf_counter()
+    out, truth_path = Path(config.out), config.truth_path
+    partial_mkv = out.with_name(f".{out.name}.partial")
+    partial_truth = truth_path.with_name(f".{truth_path.name}.partial")
+    scene_config = config.scene_config()
+    scene = ClothScene(scene_config)
+    report = SimulationReport()
+    frames = simulate_frames(scene, config.captures, config.fps, config.seed, report)
+    rerun = _open_rerun(config, scene)
+    summary = SimulateSummary(out=out, truth=truth_path)
+    try:
+        with _renderer(config, scene, scene_config, SceneRenderer) as render, \
+                K4ARecordingWriter(partial_mkv, _layout(config, scene)) as writer:
+            truth = _TruthWriter(partial_truth, config, scene)
+            bar = tqdm(total=config.captures, desc="simulate", unit="capture",
+                       disable=not config.progress, leave=False)
+            period_us = 1_000_000 // config.fps
+            for frame, capture in render(frames):
+                timestamp_us = START_US + frame.index * period_us
+                writer.write_capture(timestamp_us, color=capture.color_jpeg,
+                                     depth=capture.depth_mm, ir=capture.ir)
+                truth.write(frame, capture, timestamp_us)
+                if rerun is not None:
+                    rerun.capture(frame, capture, timestamp_us)
+                summary.captures += 1
+                bar.update()
+            bar.close()
+            truth.close()
+        partial_mkv.replace(out)
+        partial_truth.replace(truth_path)
+    except BaseException:
+        partial_mkv.unlink(missing_ok=True)
+        partial_truth.unlink(missing_ok=True)
+        raise
+    finally:
+        if rerun is not None:
+            rerun.close()
+    summary.episodes, summary.discarded = report.episodes, report.discarded
+    summary.kinds, summary.reasons = report.kinds, report.reasons
+    summary.seconds = time.perf_counter() - started
+    return summary
+
+
+def _layout(config: SimulateConfig, scene) -> RecordingLayout:
+    rig = scene.config.rig
+    return RecordingLayout(
+        color_format="MJPG", color_resolution="720P", depth_mode="NFOV_UNBINNED",
+        ir=config.ir, fps=config.fps, calibration=rig.calibration_json(),
+        device_serial=rig.serial, uid_seed=config.seed,
+        extra_tags={"PAINTLABEL_SIMULATED": f"paintlabel-{__version__} seed={config.seed} "
+                                            f"paint={config.paint}"})
+
+
+class _renderer:
+    """Context manager giving ``render(frames) -> iterator of (frame, capture)``, in order."""
+
+    def __init__(self, config: SimulateConfig, scene, scene_config, renderer_type):
+        self.config, self.scene, self.scene_config = config, scene, scene_config
+        self.renderer_type = renderer_type
+        self.pool = None
+        self.local = None
+
+    def __enter__(self):
+        config = self.config
+        if config.workers == 1:
+            self.local = self.renderer_type(self.scene)
+            return self._render_here
+        # spawn: a fresh interpreter with its own GL context (forking one is unsafe)
+        context = multiprocessing.get_context("spawn")
+        self.pool = context.Pool(config.workers, initializer=init_worker,
+                                 initargs=(self.scene_config,))
+        return self._render_in_pool
+
+    def _render_here(self, frames) -> Iterator[tuple[object, SimulatedCapture]]:
+        for frame in frames:
+            yield frame, render_capture(self.local, frame, self.config.seed, self.config.ir)
+
+    def _render_in_pool(self, frames) -> Iterator[tuple[object, SimulatedCapture]]:
+        pending: list = []
+        for frame in frames:
+            job = (frame, self.config.seed, self.config.ir)
+            pending.append((frame, self.pool.apply_async(render_in_worker, (job,))))
+            while len(pending) > 3 * self.config.workers:
+                done_frame, result = pending.pop(0)
+                yield done_frame, result.get()
+        for done_frame, result in pending:
+            yield done_frame, result.get()
+
+    def __exit__(self, *exc):
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+        if self.local is not None:
+            self.local.close()
+
+
+class _TruthWriter:
+    def __init__(self, path: Path, config: SimulateConfig, scene):
+        cloth = scene.config.cloth
+        paint = scene.config.paint
+        self.name = Path(config.out).stem
+        self.uv = scene.vertex_uv.astype(np.float32).ravel().tolist()
+        metadata = {
+            "recording": self.name, "fps": config.fps, "seed": config.seed,
+            "paint": config.paint, "cloth_side_m": cloth.side_m,
+            "vertices_per_side": cloth.vertices, "vertex_order": "x-major grid (ix * n + iy)",
+            "paint_geometry_m": None if paint is None else {
+                "corner": paint.corner_m, "outer_band": paint.outer_band_m,
+                "inner_band": paint.inner_band_m},
+            "calibration": scene.config.rig.calibration_json(),
+            "world_frame": "z up, table top at z = 0, metres",
+            "paintlabel_version": __version__,
+        }
+        self.schema = TRUTH_V1.schema(metadata)
+        self.writer = pq.ParquetWriter(path, self.schema, compression="zstd",
+                                       use_dictionary=["recording", "episode_kind"])
+        self.rows: list[dict] = []
+
+    def write(self, frame, capture: SimulatedCapture, timestamp_us: int) -> None:
+        stem = f"{self.name}/{frame.index:06d}"
+        self.rows.append({
+            "recording": self.name, "capture_index": frame.index, "timestamp_us": timestamp_us,
+            "episode": frame.episode, "episode_kind": frame.kind, "held": frame.held,
+            "mask": {"bytes": capture.mask_png, "path": f"{stem}_mask.png"},
+            "visible": {"bytes": capture.visible_png, "path": f"{stem}_visible.png"},
+            "vertex_xyz": frame.vertices.ravel().tolist(), "vertex_uv": self.uv,
+        })
+        if len(self.rows) >= TRUTH_ROW_GROUP:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self.rows:
+            self.writer.write_table(pa.Table.from_pylist(self.rows, schema=self.schema))
+            self.rows = []
+
+    def close(self) -> None:
+        self._flush()
+        self.writer.close()
+
+
+def _open_rerun(config: SimulateConfig, scene):
+    if config.rrd is None:
+        return None
+    from paintlabel.simulate.rerun_scene import SimulationRerun
+
+    return SimulationRerun(config.rrd, scene, config.seed)
