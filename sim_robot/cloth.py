@@ -49,7 +49,10 @@ class ClothConfig:
             '<edge equality="false"/>'
             f'<elasticity young="{self.young:.6g}" thickness="{self.thickness_m:.6g}" '
             f'poisson="0" elastic2d="both" damping="{self.damping:.6g}"/>'
-            f'<contact selfcollide="auto" condim="3" friction="{self.friction:.6g}"/>'
+            # contacts found 2 mm early (margin) but pushing only on touch (gap): without it,
+            # vertices dragged over the table can end up, and stay, a centimetre inside it
+            f'<contact selfcollide="auto" condim="3" friction="{self.friction:.6g}" '
+            'margin="0.002" gap="0.002"/>'
             "</flexcomp>"
         )
 

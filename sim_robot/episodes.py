@@ -21,14 +21,19 @@ from sim_robot.scene import ClothScene
 KINDS = ("drop", "lift_drop", "drag", "fold", "bunch")
 KIND_WEIGHTS = np.array([0.35, 0.2, 0.1, 0.2, 0.15])
 MAX_DISCARDS_IN_A_ROW = 25
+HANG_STRETCH = 0.9  # a hanging cloth reaches down ~0.9 x its farthest point along it
 
 
 @dataclass
 class Hand:
-    vertex: int
+    vertex: int  # the grasp centre
     times: np.ndarray  # (K,) seconds from the episode start
     points: np.ndarray  # (K, 3) hand positions at those times
     release_s: float
+    # the pinch: the centre vertex and its grid neighbours, held rigidly at their offsets
+    # from the centre (one vertex alone would carry the whole cloth's weight and tear it)
+    patch: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))
+    offsets: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Position and velocity at ``t``; smoothstep easing within each segment."""
@@ -47,6 +52,10 @@ class Episode:
     hands: list[Hand]
     duration_s: float
     light_gain: float = 1.0
+    # the drop protocol: at ``adjust_s`` the hand's later waypoints are raised or lowered
+    # so that the hanging cloth's lowest point is ``clearance_m`` above the table
+    clearance_m: float | None = None
+    adjust_s: float = 0.0
 
 
 @dataclass
@@ -78,7 +87,9 @@ class EpisodePlanner:
         self.rng = rng
         config = scene.config
         self.side = config.cloth.side_m
-        self.reach = config.workspace_m / 2 - 0.06  # hands keep the cloth inside the workspace
+        # hands stay where the cloth they hold remains inside the workspace (and so inside
+        # the color camera's narrower view)
+        self.reach = (config.workspace_m - self.side) / 2 + 0.05
         n = config.cloth.vertices
         self.n = n
         ix, iy = np.divmod(np.arange(n * n), n)
@@ -103,12 +114,16 @@ class EpisodePlanner:
         if kind == "drop":
             vertex = self._near(int(rng.choice(self.edge_midpoints)))
             start = positions[vertex]
-            hold_z = self.side + 0.1 + 0.01  # lowest point ~0.1 m above the table
-            above = np.r_[self._xy(0.4), hold_z]
-            swing = np.r_[rng.normal(0, 0.02, 2), 0.0]
-            times = np.array([0.0, 0.7, 1.5, 1.9, 2.3])
-            points = np.array([start, [*start[:2], 0.2], above, above + swing, above - swing])
-            return Episode(kind, [Hand(vertex, times, points, release_s=2.3)], 4.0, light)
+            # first guess of the height; measured and corrected once the cloth hangs still
+            reach = np.linalg.norm(self.scene.vertex_uv - self.scene.vertex_uv[vertex],
+                                   axis=1).max()
+            above = np.r_[self._xy(0.4), reach * HANG_STRETCH + 0.1]
+            swing = np.r_[rng.normal(0, 0.02, 2), 0.0]  # a symmetric drop would stay flat
+            times = np.array([0.0, 0.7, 1.5, 2.1, 2.5, 2.9])
+            points = np.array([start, [*start[:2], 0.2], above, above, above + swing,
+                               above - swing])
+            return Episode(kind, [Hand(vertex, times, points, release_s=2.9)], 4.6, light,
+                           clearance_m=0.1, adjust_s=2.1)
         if kind == "lift_drop":
             vertex = int(rng.integers(len(positions)))
             start = positions[vertex]
@@ -152,7 +167,7 @@ class EpisodePlanner:
 
     def next_kind(self, first: bool) -> str:
         centre = self.scene.positions()[:, :2].mean(axis=0)
-        if first or np.abs(centre).max() > 0.16:
+        if first or np.abs(centre).max() > 0.12:
             return "drop"  # the paper's protocol; it also brings the cloth back to the middle
         return str(self.rng.choice(KINDS, p=KIND_WEIGHTS))
 
@@ -194,18 +209,33 @@ def _run(scene: ClothScene, episode: Episode, steps_per_frame: int, episode_inde
          start_index: int, limit: int) -> tuple[list[SimFrame], str | None]:
     """Simulate one episode; its frames, or the reason it went unstable."""
     scene.set_light(episode.light_gain)
+    positions = scene.positions()
+    n = scene.config.cloth.vertices
+    for hand in episode.hands:
+        i, j = divmod(hand.vertex, n)
+        rows = np.arange(max(i - 1, 0), min(i + 2, n))
+        cols = np.arange(max(j - 1, 0), min(j + 2, n))
+        hand.patch = (rows[:, None] * n + cols[None, :]).ravel()
+        hand.offsets = positions[hand.patch] - positions[hand.vertex]
     timestep = scene.model.opt.timestep
     total_steps = int(round(episode.duration_s / timestep))
+    adjust_step = int(round(episode.adjust_s / timestep)) if episode.clearance_m else -1
     frames: list[SimFrame] = []
     for step in range(1, total_steps + 1):
         t = step * timestep
-        holding = False
-        for hand in episode.hands:
-            if t <= hand.release_s:
-                position, velocity = hand.at(t)
-                scene.pin(np.array([hand.vertex]), position[None, :], velocity)
-                holding = True
+        if step == adjust_step:
+            lift = episode.clearance_m - scene.positions()[:, 2].min()
+            for hand in episode.hands:
+                hand.points[hand.times > t, 2] += lift
+        held = [hand for hand in episode.hands if t <= hand.release_s]
+        for hand in held:
+            position, velocity = hand.at(t - timestep)
+            scene.pin(hand.patch, position + hand.offsets, velocity)
         scene.step()
+        for hand in held:  # held vertices end the step exactly where the hand is
+            position, velocity = hand.at(t)
+            scene.pin(hand.patch, position + hand.offsets, velocity)
+        holding = bool(held)
         if step % steps_per_frame == 0:
             problem = scene.instability()
             if problem is not None:

@@ -9,20 +9,17 @@ and notices when it goes unstable. Rendering lives in ``render.py`` and works fr
 
 from __future__ import annotations
 
-import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede `import mujoco`
+import cv2
+import mujoco
+import numpy as np
 
-import cv2  # noqa: E402
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from sim_robot.camera import COLOR_SIZE, KinectRig  # noqa: E402
-from sim_robot.cloth import ClothConfig  # noqa: E402
-from sim_robot.paint import Paint, label_texture, paint_classes, paint_texture  # noqa: E402
+from sim_robot.camera import COLOR_SIZE, KinectRig
+from sim_robot.cloth import ClothConfig
+from sim_robot.paint import Paint, label_texture, paint_classes, paint_texture
 
 TABLE_GROUP = 1  # hidden in the ground-truth render
 TEXTURE_PX = 512

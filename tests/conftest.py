@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+# headless MuJoCo rendering, before any test module imports mujoco
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest
 

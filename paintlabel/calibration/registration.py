@@ -151,16 +151,44 @@ def depth_pixels_in_color(
     return u, v, zc, valid
 
 
+def occluded_in_color(u: np.ndarray, valid: np.ndarray, shape: tuple[int, int],
+                      color_centre_x_mm: float, tolerance_px: float = 0.5) -> np.ndarray:
+    """Depth pixels whose point the colour camera cannot see because something nearer is in
+    the way — the colour there belongs to the occluder, so it must not label this pixel.
+
+    The colour camera sits beside the depth camera along x (32 mm on the device), so its
+    epipolar lines run along the depth image's rows. Seen from a camera on the right, the
+    points of a row appear in the same left-to-right order unless one hides another: a pixel
+    whose colour column is not left of every column projected by the pixels to its right is
+    hidden by one of them (mirrored for a camera on the left). One cumulative minimum per
+    row, ~1 ms a frame, instead of a z-buffer over the colour image.
+    """
+    columns = np.where(valid, u, np.inf if color_centre_x_mm > 0 else -np.inf)
+    columns = columns.reshape(shape)
+    with np.errstate(invalid="ignore"):
+        if color_centre_x_mm > 0:
+            ahead = np.minimum.accumulate(columns[:, ::-1], axis=1)[:, ::-1]
+            ahead = np.concatenate([ahead[:, 1:], np.full((shape[0], 1), np.inf)], axis=1)
+            hidden = columns > ahead - tolerance_px
+        else:
+            behind = np.maximum.accumulate(columns, axis=1)
+            behind = np.concatenate([np.full((shape[0], 1), -np.inf), behind[:, :-1]], axis=1)
+            hidden = columns < behind + tolerance_px
+    return hidden.reshape(-1) & valid
+
+
 def register_color_to_depth(
-    color: np.ndarray, depth: np.ndarray, calibration: DeviceCalibration
+    color: np.ndarray, depth: np.ndarray, calibration: DeviceCalibration,
+    occlusion: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The colour image resampled onto the depth image's pixel grid.
 
     For each depth pixel with depth > 0: unproject with the depth intrinsics, move into the
     colour camera, project, and sample the colour image bilinearly. Returns
     ``(color_in_depth (Hd, Wd, C) uint8, valid (Hd, Wd) bool)``; invalid pixels (no depth,
-    outside the lens model, or not strictly inside the colour image so that all four
-    bilinear neighbours exist, as in the SDK) are 0.
+    outside the lens model, not strictly inside the colour image so that all four bilinear
+    neighbours exist, as in the SDK, or — with ``occlusion`` — hidden from the colour camera
+    by a nearer surface, see :func:`occluded_in_color`) are 0.
     """
     color_intr = _require_color(calibration)
     color = np.asarray(color)
@@ -178,6 +206,9 @@ def register_color_to_depth(
         valid &= u < color_intr.width - 1
         valid &= v >= 0
         valid &= v < color_intr.height - 1
+    if occlusion:
+        centre_x = float(calibration.color_to_depth.translation_mm[0])
+        valid &= ~occluded_in_color(u, valid, (hd, wd), centre_x)
     # Send invalid pixels far outside the image: remap's constant border then writes 0 there,
     # so no separate masking pass over the output is needed.
     invalid = ~valid

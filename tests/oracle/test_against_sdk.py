@@ -56,10 +56,21 @@ def sdk_dump(path: Path) -> tuple[dict, list[dict]]:
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_extract_matches_the_sdk(make_recording, tmp_path, case):
+    options = dict(CASES[case])
+    compare_with_sdk(make_recording(case, captures=7, **options), tmp_path)
+
+
+def test_simulated_recording_matches_the_sdk(tmp_path):
+    from paintlabel.simulate import SimulateConfig, simulate
+
+    path = tmp_path / "sim.mkv"
+    simulate(SimulateConfig(out=path, seconds=1.2, fps=5, ir=True, progress=False))
+    compare_with_sdk(path, tmp_path)
+
+
+def compare_with_sdk(path: Path, tmp_path: Path) -> None:
     import cv2
 
-    options = dict(CASES[case])
-    path = make_recording(case, captures=7, **options)
     header, sdk = sdk_dump(path)
     summary = extract(ExtractConfig(recording=path, out=tmp_path / "frames", ir=True,
                                     progress=False))

@@ -1,0 +1,74 @@
+"""Scripted episodes: the paper's drop protocol, instability detection and roll-back."""
+
+import numpy as np
+import pytest
+
+from paintlabel.errors import PaintlabelError
+from sim_robot.cloth import ClothConfig
+from sim_robot.episodes import EpisodePlanner, SimulationReport, _run, simulate_frames
+from sim_robot.scene import ClothScene, SceneConfig
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return ClothScene(SceneConfig())
+
+
+def test_drop_protocol_holds_the_lowest_point_10_cm_above_the_table(scene):
+    scene.place_flat(np.zeros(2), 0.0)
+    planner = EpisodePlanner(scene, np.random.default_rng(0))
+    episode = planner.plan("drop")
+    frames, problem = _run(scene, episode, steps_per_frame=10, episode_index=0, start_index=0,
+                           limit=10_000)
+    assert problem is None
+    release_frame = max(f.index for f in frames if f.held)
+    hanging = frames[release_frame].vertices
+    assert 0.08 <= hanging[:, 2].min() <= 0.12  # the paper: lowest point 0.1 m up
+    settled = frames[-1].vertices
+    assert settled[:, 2].max() < 0.08 and settled[:, 2].min() > -0.01
+
+
+@pytest.mark.parametrize("kind", ["lift_drop", "drag", "fold", "bunch"])
+def test_every_kind_runs_and_keeps_the_cloth_on_the_table(scene, kind):
+    scene.place_flat(np.zeros(2), 0.3)
+    planner = EpisodePlanner(scene, np.random.default_rng(1))
+    frames, problem = _run(scene, planner.plan(kind), 10, 0, 0, 10_000)
+    assert problem is None and frames
+    final = frames[-1].vertices
+    half = scene.config.workspace_m / 2 + 0.1
+    assert np.abs(final[:, :2]).max() < half and final[:, 2].min() > -0.01
+
+
+def test_instability_is_noticed(scene):
+    scene.place_flat(np.zeros(2), 0.0)
+    assert scene.instability() is None
+    positions = scene.positions()
+    positions[3, 2] = -0.2
+    scene.set_positions(positions)
+    assert "through the table" in scene.instability()
+    positions[3] = np.nan
+    scene.set_positions(positions)
+    assert "NaN" in scene.instability()
+
+
+def test_unstable_episodes_are_discarded_counted_and_finally_refused():
+    # an absurdly stiff cloth with a huge time step cannot be simulated
+    scene = ClothScene(SceneConfig(cloth=ClothConfig(young=1e13, vertices=7),
+                                   timestep_s=0.02))
+    report = SimulationReport()
+    with pytest.raises(PaintlabelError, match="unstable 25 times in a row"):
+        list(simulate_frames(scene, 20, 5, seed=0, report=report))
+    assert report.discarded == 25 and report.episodes == 0
+
+
+def test_frames_are_evenly_timed_and_deterministic():
+    def first_frames(seed):
+        scene = ClothScene(SceneConfig(cloth=ClothConfig(vertices=9)))
+        report = SimulationReport()
+        return list(simulate_frames(scene, 12, 5, seed=seed, report=report)), report
+
+    a, report = first_frames(4)
+    b, _ = first_frames(4)
+    assert [f.index for f in a] == list(range(12)) and report.episodes >= 1
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x.qpos, y.qpos)

@@ -1,0 +1,109 @@
+"""``paintlabel simulate`` end to end: a short recording, extracted back, deterministic."""
+
+import json
+
+import cv2
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from paintlabel.extract import ExtractConfig, extract
+from paintlabel.simulate import SimulateConfig, simulate
+from schemas import TRUTH_V1
+from tests.extract.helpers import assert_clean_error, run_cli
+
+CAPTURES = 8  # 1.6 s at 5 fps
+
+
+def run(out, **options):
+    options.setdefault("seconds", CAPTURES / 5)
+    return simulate(SimulateConfig(out=out, progress=False, **options))
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sim") / "rec.mkv"
+    summary = run(out, seed=1, ir=True)
+    return out, summary
+
+
+def test_recording_round_trips_through_extract(recording, tmp_path):
+    out, summary = recording
+    assert summary.captures == CAPTURES and out.is_file() and summary.truth.is_file()
+    frames = extract(ExtractConfig(recording=out, out=tmp_path / "frames", ir=True,
+                                   progress=False))
+    assert frames.captures_written == CAPTURES and frames.missing == {"color": 0, "depth": 0,
+                                                                       "ir": 0}
+    rows = pq.read_table(frames.shards).to_pylist()
+    metadata = json.loads(pq.read_schema(frames.shards[0]).metadata[b"paintlabel"])
+    assert metadata["depth_mode"] == "NFOV_UNBINNED" and metadata["color_mode"] == "MJPG_720P"
+    assert metadata["fps"] == 5 and metadata["tags"]["PAINTLABEL_SIMULATED"].startswith(
+        "paintlabel")
+    truth = pq.read_table(summary.truth).to_pylist()
+    assert [r["capture_index"] for r in rows] == [t["capture_index"] for t in truth]
+    for row, true in zip(rows, truth, strict=True):
+        assert row["depth_timestamp_us"] == true["timestamp_us"]
+        depth = cv2.imdecode(np.frombuffer(row["depth"]["bytes"], np.uint8),
+                             cv2.IMREAD_UNCHANGED)
+        assert depth.shape == (576, 640) and depth.dtype == np.uint16
+        table = np.median(depth[depth > 0])
+        assert 695 <= table <= 705  # the table top 0.7 m below the camera
+        mask = cv2.imdecode(np.frombuffer(true["mask"]["bytes"], np.uint8),
+                            cv2.IMREAD_UNCHANGED)
+        visible = cv2.imdecode(np.frombuffer(true["visible"]["bytes"], np.uint8),
+                               cv2.IMREAD_UNCHANGED)
+        assert mask.shape == (576, 640, 3) and visible.shape == (576, 640)
+        assert visible.any() and len(true["vertex_xyz"]) == 3 * len(true["vertex_uv"]) // 2
+
+
+def test_truth_follows_the_contract(recording):
+    _, summary = recording
+    metadata = TRUTH_V1.validate(pq.read_schema(summary.truth))
+    assert metadata["vertices_per_side"] == 15 and metadata["cloth_side_m"] == 0.305
+    table = pq.read_table(summary.truth)
+    uv = np.array(table["vertex_uv"][0].as_py()).reshape(-1, 2)
+    assert uv.min() == 0 and np.isclose(uv.max(), 0.305)
+
+
+def test_same_seed_same_bytes_whatever_the_worker_count(recording, tmp_path):
+    out, _ = recording
+    again = tmp_path / out.name  # same name: the recording id is the file stem
+    run(again, seed=1, ir=True, workers=2)
+    assert again.read_bytes() == out.read_bytes()
+    assert again.with_suffix(".truth.parquet").read_bytes() == \
+        out.with_suffix(".truth.parquet").read_bytes()
+    other = tmp_path / "other.mkv"
+    run(other, seed=2, seconds=0.4)
+    first_other = pq.read_table(other.with_suffix(".truth.parquet"))["vertex_xyz"][0].as_py()
+    first_out = pq.read_table(out.with_suffix(".truth.parquet"))["vertex_xyz"][0].as_py()
+    assert first_other != first_out
+
+
+def test_unpainted_cloth_has_empty_masks(tmp_path):
+    summary = run(tmp_path / "plain.mkv", paint="none", seconds=0.4)
+    for row in pq.read_table(summary.truth).to_pylist():
+        mask = cv2.imdecode(np.frombuffer(row["mask"]["bytes"], np.uint8), cv2.IMREAD_UNCHANGED)
+        assert not mask.any()
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--seconds", "-1"], "--seconds"),
+    (["--fps", "0"], "--fps"),
+    (["--fps", "7"], "Azure Kinect rate"),
+    (["--cloth-size", "0.9"], "larger than the workspace"),
+    (["--paint", "rainbow"], "--paint"),
+    (["--cloth-color", "blue"], "--cloth-color"),
+    (["--out", "/proc/nope/rec.mkv"], "cannot create"),
+    (["--out", "rec.avi"], ".mkv"),
+])
+def test_nonsense_settings_fail_before_simulating(tmp_path, args, fragment):
+    if "--out" not in args:
+        args = [*args, "--out", str(tmp_path / "r.mkv")]
+    result = run_cli("simulate", *args, cwd=tmp_path)
+    assert_clean_error(result, fragment)
+    assert not (tmp_path / "r.mkv").exists()
+
+
+def test_existing_recording_is_not_overwritten(recording):
+    out, _ = recording
+    assert_clean_error(run_cli("simulate", "--out", out, "--seconds", "0.2"), "--overwrite")
