@@ -17,7 +17,7 @@ class ClothConfig:
     """
 
     side_m: float = 0.305
-    vertices: int = 15  # per side
+    vertices: int = 13  # per side: 13 x 13 keeps simulation above 2 captures/s a core
     radius_m: float = 0.001
     mass_kg: float = 0.03
     young: float = 3.4e7

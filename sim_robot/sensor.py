@@ -52,8 +52,10 @@ def kinect_ir(depth_m: np.ndarray, visible: np.ndarray, rng: np.random.Generator
 def kinect_color_jpeg(color_rgb: np.ndarray, rng: np.random.Generator,
                       model: SensorModel = SensorModel()) -> bytes:
     """The MJPG frame the color camera would send for a rendered RGB image."""
-    noise = rng.standard_normal(color_rgb.shape, dtype=np.float32) * model.color_noise
-    bgr = np.clip(color_rgb[:, :, ::-1].astype(np.float32) + noise, 0, 255).astype(np.uint8)
+    # +-2 levels of uniform noise (sigma ~1.4): a normal draw over 2.8 M values costs 4x more
+    spread = max(int(round(model.color_noise * 1.4)), 1)
+    noise = rng.integers(-spread, spread + 1, color_rgb.shape, dtype=np.int16)
+    bgr = np.clip(color_rgb[:, :, ::-1] + noise, 0, 255).astype(np.uint8)
     ok, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, model.jpeg_quality])
     if not ok:
         raise RuntimeError("JPEG encoding failed")

@@ -24,7 +24,7 @@ def simulate_command(
                                             "inner edges) or 'none' (plain cloth)."),
     cloth_size: float = typer.Option(0.305, help="Side of the square cloth in metres."),
     cloth_color: str = typer.Option("#ECECE8", help="Base color of the cloth (#RRGGBB)."),
-    vertices: int = typer.Option(15, help="Cloth vertices per side (flex grid)."),
+    vertices: int = typer.Option(13, help="Cloth vertices per side (flex grid)."),
     ir: bool = typer.Option(False, "--ir", help="Also write an IR track."),
     workers: int = typer.Option(1, help="Rendering processes (output identical to 1)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace existing outputs."),

@@ -36,7 +36,7 @@ class SimulateConfig:
     paint: str = "paper"  # "none": the plain cloth used for grasp evaluation
     cloth_size_m: float = 0.305
     cloth_color: str = "#ECECE8"
-    vertices: int = 15
+    vertices: int = 13
     ir: bool = False
     workers: int = 1
     overwrite: bool = False

@@ -59,7 +59,7 @@ def test_recording_round_trips_through_extract(recording, tmp_path):
 def test_truth_follows_the_contract(recording):
     _, summary = recording
     metadata = TRUTH_V1.validate(pq.read_schema(summary.truth))
-    assert metadata["vertices_per_side"] == 15 and metadata["cloth_side_m"] == 0.305
+    assert metadata["vertices_per_side"] == 13 and metadata["cloth_side_m"] == 0.305
     table = pq.read_table(summary.truth)
     uv = np.array(table["vertex_uv"][0].as_py()).reshape(-1, 2)
     assert uv.min() == 0 and np.isclose(uv.max(), 0.305)
