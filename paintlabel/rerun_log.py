@@ -78,9 +78,16 @@ class RerunLog:
         self.stream.log(entity, self._rr.Boxes3D(centers=[center], half_sizes=[half_size],
                                                  colors=[rgb], fill_mode="solid"), static=True)
 
-    def mesh(self, entity: str, vertices: np.ndarray, triangles: np.ndarray,
-             texcoords: np.ndarray | None = None, texture_rgb: np.ndarray | None = None) -> None:
-        self.stream.log(entity, self._rr.Mesh3D(vertex_positions=vertices,
-                                                triangle_indices=triangles,
-                                                vertex_texcoords=texcoords,
-                                                albedo_texture=texture_rgb))
+    def mesh_surface(self, entity: str, triangles: np.ndarray, texcoords: np.ndarray,
+                     texture_rgb: np.ndarray) -> None:
+        """The parts of a deforming mesh that never change, logged once (static)."""
+        self.stream.log(entity, self._rr.Mesh3D.from_fields(
+            triangle_indices=triangles, vertex_texcoords=texcoords,
+            albedo_texture_buffer=np.ascontiguousarray(texture_rgb, dtype=np.uint8).tobytes(),
+            albedo_texture_format=self._rr.components.ImageFormat(
+                width=texture_rgb.shape[1], height=texture_rgb.shape[0],
+                color_model="RGB", channel_datatype="U8")), static=True)
+
+    def mesh_vertices(self, entity: str, vertices: np.ndarray) -> None:
+        """This moment's vertex positions of a mesh whose surface was logged once."""
+        self.stream.log(entity, self._rr.Mesh3D.from_fields(vertex_positions=vertices))

@@ -31,12 +31,13 @@ class SimulationRerun:
         # MuJoCo's grid texcoords are (ix, iy) / (n - 1); Rerun samples textures row = v
         self.texcoords = np.stack([iy, ix], axis=1) / (n - 1)
         classes = paint_classes(config.cloth.side_m, config.paint, 256)
-        self.texture = paint_texture(classes, config.paint, config.cloth_rgb)
+        self.log.mesh_surface("world/cloth", self.triangles, self.texcoords,
+                              paint_texture(classes, config.paint, config.cloth_rgb))
 
     def capture(self, frame, capture, timestamp_us: int) -> None:
         log = self.log
         log.set_capture(frame.index, timestamp_us)
-        log.mesh("world/cloth", frame.vertices, self.triangles, self.texcoords, self.texture)
+        log.mesh_vertices("world/cloth", frame.vertices)
         log.encoded_image("world/color/image", capture.color_jpeg, "image/jpeg")
         log.depth_image("world/depth/image", capture.depth_mm)
 

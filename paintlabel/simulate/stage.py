@@ -69,7 +69,7 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
     rerun = _open_rerun(config, scene)
     summary = SimulateSummary(out=out, truth=truth_path)
     try:
-        with _renderer(config, scene, scene_config, SceneRenderer) as render, \
+        with _Rendering(config, scene, scene_config, SceneRenderer) as render, \
                 K4ARecordingWriter(partial_mkv, _layout(config, scene)) as writer:
             truth = _TruthWriter(partial_truth, config, scene)
             bar = tqdm(total=config.captures, desc="simulate", unit="capture",
@@ -111,7 +111,7 @@ def _layout(config: SimulateConfig, scene) -> RecordingLayout:
                                             f"paint={config.paint}"})
 
 
-class _renderer:
+class _Rendering:
     """Context manager giving ``render(frames) -> iterator of (frame, capture)``, in order."""
 
     def __init__(self, config: SimulateConfig, scene, scene_config, renderer_type):

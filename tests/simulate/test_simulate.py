@@ -107,3 +107,14 @@ def test_nonsense_settings_fail_before_simulating(tmp_path, args, fragment):
 def test_existing_recording_is_not_overwritten(recording):
     out, _ = recording
     assert_clean_error(run_cli("simulate", "--out", out, "--seconds", "0.2"), "--overwrite")
+
+
+def test_rerun_recording_holds_the_3d_scene_and_both_images(tmp_path):
+    chunk = pytest.importorskip("rerun.chunk")
+    rrd = tmp_path / "sim.rrd"
+    run(tmp_path / "r.mkv", seconds=0.4, rrd=rrd)
+    summary = chunk.RrdReader(rrd).store().summary()
+    for entity in ("/world/table", "/world/cloth", "/world/depth", "/world/color",
+                   "/world/color/image", "/world/depth/image"):
+        assert entity in summary, entity
+    assert "Mesh3D:vertex_positions" in summary and "Pinhole:image_from_camera" in summary
