@@ -167,7 +167,7 @@ class EpisodePlanner:
 
     def next_kind(self, first: bool) -> str:
         centre = self.scene.positions()[:, :2].mean(axis=0)
-        if first or np.abs(centre).max() > 0.12:
+        if first or np.abs(centre).max() > 0.15:
             return "drop"  # the paper's protocol; it also brings the cloth back to the middle
         return str(self.rng.choice(KINDS, p=KIND_WEIGHTS))
 
