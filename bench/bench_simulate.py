@@ -111,6 +111,8 @@ def main() -> None:
             rate_two = two["captures"] / two["seconds"]
             print(f" 2 workers, 2 cores: {rate_two:.2f} captures/s (x{rate_two / rate_one:.2f})",
                   flush=True)
+    if args.drops <= 0:
+        return
     stats = drop_statistics(args.drops)
     print(f"drops simulated: {stats['drops']} of {args.drops}")
     print(f"  covered area / flat area: {describe(stats['covered'])}")

@@ -35,6 +35,42 @@ def render_capture(renderer, frame, seed: int, with_ir: bool) -> SimulatedCaptur
                             float(np.count_nonzero(rendered.visible)) / rendered.visible.size)
 
 
+# -- segments ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SegmentJob:
+    """A stretch of the recording simulated on its own: from a fresh flat cloth, with its
+    own seed (seed, segment). Segments are fixed by the recording, not by the number of
+    workers, so any worker count gives the same bytes."""
+
+    segment: int
+    first_index: int
+    frames: int
+    seed: int
+    fps: int
+    with_ir: bool
+
+
+@dataclass
+class SegmentResult:
+    segment: int
+    frames: list  # SimFrame, qpos dropped once rendered
+    captures: list[SimulatedCapture]
+    report: object  # SimulationReport
+
+
+def simulate_segment(scene, renderer, job: SegmentJob) -> SegmentResult:
+    from sim_robot.episodes import SimulationReport, simulate_frames
+
+    report = SimulationReport()
+    frames, captures = [], []
+    for frame in simulate_frames(scene, job.frames, job.fps, [job.seed, job.segment], report):
+        frame.index += job.first_index
+        captures.append(render_capture(renderer, frame, job.seed, job.with_ir))
+        frame.qpos = None  # rendered: the main process needs only the vertices
+        frames.append(frame)
+    return SegmentResult(job.segment, frames, captures, report)
+
+
 # -- worker processes --------------------------------------------------------------------
 _WORKER: dict = {}
 
@@ -43,9 +79,9 @@ def init_worker(scene_config) -> None:
     from sim_robot.render import SceneRenderer
     from sim_robot.scene import ClothScene
 
-    _WORKER["renderer"] = SceneRenderer(ClothScene(scene_config))
+    scene = ClothScene(scene_config)
+    _WORKER["scene"], _WORKER["renderer"] = scene, SceneRenderer(scene)
 
 
-def render_in_worker(job) -> SimulatedCapture:
-    frame, seed, with_ir = job
-    return render_capture(_WORKER["renderer"], frame, seed, with_ir)
+def segment_in_worker(job: SegmentJob) -> SegmentResult:
+    return simulate_segment(_WORKER["scene"], _WORKER["renderer"], job)

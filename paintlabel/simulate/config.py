@@ -42,6 +42,9 @@ class SimulateConfig:
     overwrite: bool = False
     rrd: Path | None = None
     progress: bool = True
+    # the recording is simulated in independent stretches of this length, each from a flat
+    # cloth (the unit of parallel work); part of what the seed reproduces
+    segment_seconds: float = 10.0
 
     @property
     def captures(self) -> int:
@@ -62,6 +65,9 @@ class SimulateConfig:
         if self.paint not in PAINTS:
             raise PaintlabelError(f"--paint must be one of {', '.join(PAINTS)} (got "
                                   f"{self.paint!r})")
+        if not self.segment_seconds > 0:
+            raise PaintlabelError(f"segment length must be positive (got "
+                                  f"{self.segment_seconds})")
         if self.workers < 1:
             raise PaintlabelError(f"--workers must be at least 1 (got {self.workers})")
         parse_color(self.cloth_color)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import multiprocessing
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,10 +17,12 @@ from paintlabel import __version__
 from paintlabel.errors import PaintlabelError
 from paintlabel.k4a.mkv_writer import K4ARecordingWriter, RecordingLayout
 from paintlabel.simulate.capture import (
+    SegmentJob,
+    SegmentResult,
     SimulatedCapture,
     init_worker,
-    render_capture,
-    render_in_worker,
+    segment_in_worker,
+    simulate_segment,
 )
 from paintlabel.simulate.config import SimulateConfig
 from schemas.truth import TRUTH_V1
@@ -52,8 +53,6 @@ class SimulateSummary:
 def simulate(config: SimulateConfig) -> SimulateSummary:
     config.validate()
     try:
-        from sim_robot.episodes import SimulationReport, simulate_frames
-        from sim_robot.render import SceneRenderer
         from sim_robot.scene import ClothScene
     except ImportError as exc:  # MuJoCo missing or without a GL backend
         raise PaintlabelError(f"the simulator needs MuJoCo with headless rendering ({exc})"
@@ -64,26 +63,29 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
     partial_truth = truth_path.with_name(f".{truth_path.name}.partial")
     scene_config = config.scene_config()
     scene = ClothScene(scene_config)
-    report = SimulationReport()
-    frames = simulate_frames(scene, config.captures, config.fps, config.seed, report)
     rerun = _open_rerun(config, scene)
     summary = SimulateSummary(out=out, truth=truth_path)
+    episode_keys: dict[tuple[int, int], int] = {}  # (segment, local episode) -> episode
     try:
-        with _Rendering(config, scene, scene_config, SceneRenderer) as render, \
+        with _Segments(config, scene, scene_config) as segments, \
                 K4ARecordingWriter(partial_mkv, _layout(config, scene)) as writer:
             truth = _TruthWriter(partial_truth, config, scene)
             bar = tqdm(total=config.captures, desc="simulate", unit="capture",
                        disable=not config.progress, leave=False)
             period_us = 1_000_000 // config.fps
-            for frame, capture in render(frames):
-                timestamp_us = START_US + frame.index * period_us
-                writer.write_capture(timestamp_us, color=capture.color_jpeg,
-                                     depth=capture.depth_mm, ir=capture.ir)
-                truth.write(frame, capture, timestamp_us)
-                if rerun is not None:
-                    rerun.capture(frame, capture, timestamp_us)
-                summary.captures += 1
-                bar.update()
+            for result in segments:
+                _add_report(summary, result)
+                for frame, capture in zip(result.frames, result.captures, strict=True):
+                    key = (result.segment, frame.episode)
+                    frame.episode = episode_keys.setdefault(key, len(episode_keys))
+                    timestamp_us = START_US + frame.index * period_us
+                    writer.write_capture(timestamp_us, color=capture.color_jpeg,
+                                         depth=capture.depth_mm, ir=capture.ir)
+                    truth.write(frame, capture, timestamp_us)
+                    if rerun is not None:
+                        rerun.capture(frame, capture, timestamp_us)
+                    summary.captures += 1
+                    bar.update()
             bar.close()
             truth.close()
         partial_mkv.replace(out)
@@ -95,10 +97,17 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
     finally:
         if rerun is not None:
             rerun.close()
-    summary.episodes, summary.discarded = report.episodes, report.discarded
-    summary.kinds, summary.reasons = report.kinds, report.reasons
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+def _add_report(summary: SimulateSummary, result: SegmentResult) -> None:
+    report = result.report
+    summary.episodes += report.episodes
+    summary.discarded += report.discarded
+    summary.reasons.extend(report.reasons)
+    for kind, count in report.kinds.items():
+        summary.kinds[kind] = summary.kinds.get(kind, 0) + count
 
 
 def _layout(config: SimulateConfig, scene) -> RecordingLayout:
@@ -111,47 +120,38 @@ def _layout(config: SimulateConfig, scene) -> RecordingLayout:
                                             f"paint={config.paint}"})
 
 
-class _Rendering:
-    """Context manager giving ``render(frames) -> iterator of (frame, capture)``, in order."""
+class _Segments:
+    """Context manager giving the recording's segments, simulated and rendered, in order:
+    here for one worker, in spawned processes (each with its own GL context) for more."""
 
-    def __init__(self, config: SimulateConfig, scene, scene_config, renderer_type):
+    def __init__(self, config: SimulateConfig, scene, scene_config):
         self.config, self.scene, self.scene_config = config, scene, scene_config
-        self.renderer_type = renderer_type
         self.pool = None
-        self.local = None
+        self.renderer = None
+        # segments are simulated independently (in parallel with --workers); each starts
+        # from a flat cloth, as a person would spread it out again between takes
+        length = max(1, round(config.segment_seconds * config.fps))
+        self.jobs = [SegmentJob(k, first, min(length, config.captures - first), config.seed,
+                                config.fps, config.ir)
+                     for k, first in enumerate(range(0, config.captures, length))]
 
     def __enter__(self):
-        config = self.config
-        if config.workers == 1:
-            self.local = self.renderer_type(self.scene)
-            return self._render_here
-        # spawn: a fresh interpreter with its own GL context (forking one is unsafe)
+        if self.config.workers == 1:
+            from sim_robot.render import SceneRenderer
+
+            self.renderer = SceneRenderer(self.scene)
+            return (simulate_segment(self.scene, self.renderer, job) for job in self.jobs)
         context = multiprocessing.get_context("spawn")
-        self.pool = context.Pool(config.workers, initializer=init_worker,
-                                 initargs=(self.scene_config,))
-        return self._render_in_pool
-
-    def _render_here(self, frames) -> Iterator[tuple[object, SimulatedCapture]]:
-        for frame in frames:
-            yield frame, render_capture(self.local, frame, self.config.seed, self.config.ir)
-
-    def _render_in_pool(self, frames) -> Iterator[tuple[object, SimulatedCapture]]:
-        pending: list = []
-        for frame in frames:
-            job = (frame, self.config.seed, self.config.ir)
-            pending.append((frame, self.pool.apply_async(render_in_worker, (job,))))
-            while len(pending) > 3 * self.config.workers:
-                done_frame, result = pending.pop(0)
-                yield done_frame, result.get()
-        for done_frame, result in pending:
-            yield done_frame, result.get()
+        self.pool = context.Pool(min(self.config.workers, len(self.jobs)),
+                                 initializer=init_worker, initargs=(self.scene_config,))
+        return self.pool.imap(segment_in_worker, self.jobs)
 
     def __exit__(self, *exc):
         if self.pool is not None:
             self.pool.terminate()
             self.pool.join()
-        if self.local is not None:
-            self.local.close()
+        if self.renderer is not None:
+            self.renderer.close()
 
 
 class _TruthWriter:

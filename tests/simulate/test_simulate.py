@@ -17,6 +17,7 @@ CAPTURES = 8  # 1.6 s at 5 fps
 
 def run(out, **options):
     options.setdefault("seconds", CAPTURES / 5)
+    options.setdefault("segment_seconds", CAPTURES / 5 / 2)  # two segments: parallel work
     return simulate(SimulateConfig(out=out, progress=False, **options))
 
 
@@ -30,6 +31,7 @@ def recording(tmp_path_factory):
 def test_recording_round_trips_through_extract(recording, tmp_path):
     out, summary = recording
     assert summary.captures == CAPTURES and out.is_file() and summary.truth.is_file()
+    assert summary.episodes >= 2  # each segment has its own
     frames = extract(ExtractConfig(recording=out, out=tmp_path / "frames", ir=True,
                                    progress=False))
     assert frames.captures_written == CAPTURES and frames.missing == {"color": 0, "depth": 0,
