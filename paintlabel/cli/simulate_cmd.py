@@ -26,7 +26,7 @@ def simulate_command(
     cloth_color: str = typer.Option("#ECECE8", help="Base color of the cloth (#RRGGBB)."),
     vertices: int = typer.Option(13, help="Cloth vertices per side (flex grid)."),
     ir: bool = typer.Option(False, "--ir", help="Also write an IR track."),
-    workers: int = typer.Option(1, help="Rendering processes (output identical to 1)."),
+    workers: int = typer.Option(1, help="Processes simulating segments (output identical to 1)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace existing outputs."),
     rrd: Path | None = typer.Option(None, help="Also write a Rerun recording (.rrd) here."),
 ) -> None:
