@@ -93,8 +93,8 @@ class SimulateConfig:
 
     def scene_config(self):
         from sim_robot.cloth import ClothConfig
+        from sim_robot.config import SceneConfig
         from sim_robot.paint import Paint
-        from sim_robot.scene import SceneConfig
 
         return SceneConfig(cloth=ClothConfig(side_m=self.cloth_size_m, vertices=self.vertices),
                            paint=Paint() if self.paint == "paper" else None,

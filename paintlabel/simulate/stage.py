@@ -4,7 +4,10 @@ recording written through paintlabel's Matroska writer and the ground truth besi
 from __future__ import annotations
 
 import multiprocessing
+import os
 import time
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,8 +57,10 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
     config.validate()
     try:
         from sim_robot.scene import ClothScene
-    except ImportError as exc:  # MuJoCo missing or without a GL backend
-        raise PaintlabelError(f"the simulator needs MuJoCo with headless rendering ({exc})"
+    except Exception as exc:  # MuJoCo missing, a bad MUJOCO_GL, no GL library: all differ
+        gl = os.environ.get("MUJOCO_GL", "egl")
+        raise PaintlabelError(f"cannot load MuJoCo's headless renderer with MUJOCO_GL={gl} "
+                              f"({exc}); EGL needs Mesa's libegl1, OSMesa libosmesa6"
                               ) from None
     started = time.perf_counter()
     out, truth_path = Path(config.out), config.truth_path
@@ -126,7 +131,7 @@ class _Segments:
 
     def __init__(self, config: SimulateConfig, scene, scene_config):
         self.config, self.scene, self.scene_config = config, scene, scene_config
-        self.pool = None
+        self.pool: ProcessPoolExecutor | None = None
         self.renderer = None
         # segments are simulated independently (in parallel with --workers); each starts
         # from a flat cloth, as a person would spread it out again between takes
@@ -136,20 +141,33 @@ class _Segments:
                      for k, first in enumerate(range(0, config.captures, length))]
 
     def __enter__(self):
-        if self.config.workers == 1:
-            from sim_robot.render import SceneRenderer
+        from sim_robot.render import SceneRenderer
 
+        try:  # fail here with a clear line, not later inside a worker process
             self.renderer = SceneRenderer(self.scene)
+        except Exception as exc:  # MuJoCo raises its own FatalError without a GL platform
+            raise PaintlabelError(
+                "MuJoCo cannot render headless here (MUJOCO_GL="
+                f"{os.environ.get('MUJOCO_GL', 'egl')}: {exc}); install Mesa's EGL (Debian: "
+                "libegl1 libgl1-mesa-dri) or set MUJOCO_GL=osmesa") from None
+        if self.config.workers == 1:
             return (simulate_segment(self.scene, self.renderer, job) for job in self.jobs)
-        context = multiprocessing.get_context("spawn")
-        self.pool = context.Pool(min(self.config.workers, len(self.jobs)),
-                                 initializer=init_worker, initargs=(self.scene_config,))
-        return self.pool.imap(segment_in_worker, self.jobs)
+        self.pool = ProcessPoolExecutor(min(self.config.workers, len(self.jobs)),
+                                        mp_context=multiprocessing.get_context("spawn"),
+                                        initializer=init_worker,
+                                        initargs=(self.scene_config,))
+        return self._from_pool()
+
+    def _from_pool(self):
+        try:
+            yield from self.pool.map(segment_in_worker, self.jobs)
+        except BrokenProcessPool:
+            raise PaintlabelError("a simulation worker process died (out of memory?); "
+                                  "try fewer --workers") from None
 
     def __exit__(self, *exc):
         if self.pool is not None:
-            self.pool.terminate()
-            self.pool.join()
+            self.pool.shutdown(wait=True, cancel_futures=True)
         if self.renderer is not None:
             self.renderer.close()
 

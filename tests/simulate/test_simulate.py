@@ -120,3 +120,10 @@ def test_rerun_recording_holds_the_3d_scene_and_both_images(tmp_path):
                    "/world/color/image", "/world/depth/image"):
         assert entity in summary, entity
     assert "Mesh3D:vertex_positions" in summary and "Pinhole:image_from_camera" in summary
+
+
+def test_no_headless_renderer_is_one_clear_line(tmp_path):
+    result = run_cli("simulate", "--out", tmp_path / "r.mkv", "--seconds", "0.2",
+                     env={"MUJOCO_GL": "no-such-backend"})
+    assert_clean_error(result, "MUJOCO_GL=no-such-backend")
+    assert not list(tmp_path.iterdir())
