@@ -227,6 +227,9 @@ def _run(recording: K4ARecording, config: ExtractConfig, keys: list[str], name: 
         summary.warnings.append(
             f"{config.recording}: {damage.reason} at byte {damage.at_byte}: {damage.lost_bytes} "
             f"bytes cut; kept the {summary.captures_written} complete captures before it")
+    if summary.captures_written == 0 and summary.captures_seen > 0:
+        summary.warnings.append(f"{config.recording}: no capture falls inside --start/--end "
+                                f"({summary.captures_seen} captures read)")
     for key, count in summary.corrupt.items():
         if count:
             summary.warnings.append(f"{config.recording}: {count} malformed {key} frames left "
