@@ -51,19 +51,13 @@ class SyntheticSpec:
 
 
 def _painted_cloth(size: int) -> np.ndarray:
-    """The paper's paint on a square cloth, as a BGR texture of ``size`` pixels."""
-    texture = np.full((size, size, 3), 235, np.uint8)
-    band = max(1, int(size * 0.015 / 0.305))
-    corner = max(1, int(size * 0.03 / 0.305))
-    texture[:, :] = (235, 235, 235)
-    texture[band:2 * band, band:-band] = texture[-2 * band:-band, band:-band] = (40, 170, 40)
-    texture[band:-band, band:2 * band] = texture[band:-band, -2 * band:-band] = (40, 170, 40)
-    texture[:band, :] = texture[-band:, :] = (30, 210, 230)
-    texture[:, :band] = texture[:, -band:] = (30, 210, 230)
-    for rows in (slice(0, corner), slice(size - corner, size)):
-        for cols in (slice(0, corner), slice(size - corner, size)):
-            texture[rows, cols] = (40, 40, 220)
-    return texture
+    """The paper's paint on a square cloth, as a BGR texture of ``size`` pixels (the same
+    paint the simulator uses)."""
+    from sim_robot.paint import Paint, paint_classes, paint_texture
+
+    paint = Paint()
+    classes = paint_classes(0.305, paint, size)
+    return np.ascontiguousarray(paint_texture(classes, paint, (235, 235, 235))[:, :, ::-1])
 
 
 def _frame(index: int, rng: np.random.Generator, color_size: tuple[int, int],

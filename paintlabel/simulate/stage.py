@@ -1,5 +1,5 @@
-"""The simulate stage: physics in this process, rendering here or in worker processes, the
-recording written through paintlabel's Matroska writer and the ground truth beside it."""
+"""The simulate stage: the recording's segments simulated and rendered here or in worker
+processes, written in order through paintlabel's Matroska writer, ground truth beside it."""
 
 from __future__ import annotations
 
