@@ -91,3 +91,32 @@ class RerunLog:
     def mesh_vertices(self, entity: str, vertices: np.ndarray) -> None:
         """This moment's vertex positions of a mesh whose surface was logged once."""
         self.stream.log(entity, self._rr.Mesh3D.from_fields(vertex_positions=vertices))
+
+    # -- labels --------------------------------------------------------------------------
+    def annotation_context(self, entity: str, classes: list[tuple[int, str, tuple]]) -> None:
+        """Names and colors of segmentation class ids, for ``entity`` and below (static)."""
+        self.stream.log(entity, self._rr.AnnotationContext(
+            [self._rr.AnnotationInfo(id=i, label=label, color=rgb) for i, label, rgb in classes]),
+            static=True)
+
+    def segmentation(self, entity: str, class_ids: np.ndarray, opacity: float = 0.6) -> None:
+        self.stream.log(entity, self._rr.SegmentationImage(np.asarray(class_ids, np.uint8),
+                                                           opacity=opacity))
+
+    def scalars(self, entity_values: dict[str, float]) -> None:
+        for entity, value in entity_values.items():
+            self.stream.log(entity, self._rr.Scalars(float(value)))
+
+    def text(self, entity: str, text: str) -> None:
+        self.stream.log(entity, self._rr.TextLog(text))
+
+    def overlay_views(self, views: dict[str, list[str]]) -> None:
+        """A blueprint of 2-D views, each the named entities drawn on top of each other (so
+        one segmentation image can be shown over two different images without logging it
+        twice); plus a time-series view for everything else."""
+        rrb = __import__("rerun.blueprint", fromlist=["Blueprint"])
+        panels = [rrb.Spatial2DView(name=name, origin="/", contents=contents)
+                  for name, contents in views.items()]
+        self.stream.send_blueprint(rrb.Blueprint(rrb.Vertical(
+            rrb.Horizontal(*panels), rrb.TimeSeriesView(name="pixels per class",
+                                                        origin="/counts"))))

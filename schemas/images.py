@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import pyarrow as pa
 
+# Image columns are declared nullable even where a contract always fills them: `datasets`
+# only applies the Image feature from the `huggingface` metadata to a field that equals its
+# own (nullable) Arrow field, so a non-nullable image column would load as a plain dict.
 IMAGE_TYPE = pa.struct([pa.field("bytes", pa.binary()), pa.field("path", pa.string())])
 
 

@@ -56,7 +56,11 @@ def kinect_color_jpeg(color_rgb: np.ndarray, rng: np.random.Generator,
     spread = max(int(round(model.color_noise * 1.4)), 1)
     noise = rng.integers(-spread, spread + 1, color_rgb.shape, dtype=np.int16)
     bgr = np.clip(color_rgb[:, :, ::-1] + noise, 0, 255).astype(np.uint8)
-    ok, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, model.jpeg_quality])
+    # the Kinect's MJPG is YCbCr 4:2:2 (chroma at half width, full height), not OpenCV's
+    # default 4:2:0: it decides how far paint colors bleed across region borders
+    ok, jpeg = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, model.jpeg_quality,
+                                          cv2.IMWRITE_JPEG_SAMPLING_FACTOR,
+                                          cv2.IMWRITE_JPEG_SAMPLING_FACTOR_422])
     if not ok:
         raise RuntimeError("JPEG encoding failed")
     return jpeg.tobytes()

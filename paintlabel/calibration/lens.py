@@ -52,34 +52,45 @@ def distort_inplace(
     y2 = y * y
     rs = x2 + y2
     valid = rs <= f(intr.metric_radius) * f(intr.metric_radius)
-    a = rs * f(intr.k3)
-    a += f(intr.k2)
-    a *= rs
-    a += f(intr.k1)
-    a *= rs
-    a += f(1)
-    b = rs * f(intr.k6)
-    b += f(intr.k5)
-    b *= rs
-    b += f(intr.k4)
-    b *= rs
-    b += f(1)
-    if not b.all():
-        b[b == 0] = 1  # the SDK treats a zero denominator as 1 rather than dividing by it
-    a /= b  # a is now the radial factor d
+    radial = any((intr.k1, intr.k2, intr.k3, intr.k4, intr.k5, intr.k6))
+    tangential = bool(intr.p1 or intr.p2)
+    cross = x * y if tangential else None
+    # Terms whose coefficients are all zero are skipped, not multiplied by zero: the result
+    # is the same to the bit and an ideal (e.g. simulated) lens costs a third of the time.
+    if radial:
+        a = rs * f(intr.k3)
+        a += f(intr.k2)
+        a *= rs
+        a += f(intr.k1)
+        a *= rs
+        a += f(1)
+        b = rs * f(intr.k6)
+        b += f(intr.k5)
+        b *= rs
+        b += f(intr.k4)
+        b *= rs
+        b += f(1)
+        if not b.all():
+            b[b == 0] = 1  # the SDK treats a zero denominator as 1 rather than dividing by it
+        a /= b  # a is now the radial factor d
+        x *= a
+        y *= a
+    if not tangential:
+        x *= f(intr.fx)
+        x += f(intr.fx * intr.codx + intr.cx)
+        y *= f(intr.fy)
+        y += f(intr.fy * intr.cody + intr.cy)
+        return x, y, valid
     # Brown-Conrady has 2·p·x·y cross terms; Rational6KT has p·x·y.
     c = 1.0 if intr.model == MODEL_RATIONAL_6KT else 2.0
-    cross = x * y
-    tmp = b
+    tmp = np.empty_like(x)
     # u = fx·(x·d + p2·(r² + 2x²) + c·p1·x·y + codx) + cx, expanded to multiply-adds
-    x *= a
     x *= f(intr.fx)
     x += np.multiply(rs, f(intr.fx * intr.p2), out=tmp)
     x += np.multiply(x2, f(2 * intr.fx * intr.p2), out=tmp)
     x += np.multiply(cross, f(c * intr.fx * intr.p1), out=tmp)
     x += f(intr.fx * intr.codx + intr.cx)
     # v = fy·(y·d + p1·(r² + 2y²) + c·p2·x·y + cody) + cy
-    y *= a
     y *= f(intr.fy)
     y += np.multiply(rs, f(intr.fy * intr.p1), out=tmp)
     y += np.multiply(y2, f(2 * intr.fy * intr.p1), out=tmp)

@@ -161,19 +161,29 @@ def occluded_in_color(u: np.ndarray, valid: np.ndarray, shape: tuple[int, int],
     points of a row appear in the same left-to-right order unless one hides another: a pixel
     whose colour column is not left of every column projected by the pixels to its right is
     hidden by one of them (mirrored for a camera on the left). One cumulative minimum per
-    row, ~1 ms a frame, instead of a z-buffer over the colour image.
+    row (~1.5 ms a frame) instead of a z-buffer over the colour image.
     """
-    columns = np.where(valid, u, np.inf if color_centre_x_mm > 0 else -np.inf)
-    columns = columns.reshape(shape)
+    height, width = shape
+    right = color_centre_x_mm > 0
+    # Work on columns: the scan from one side is a chain of element-wise minima (maxima) of
+    # whole columns, which numpy vectorises over the rows; its own accumulate along a row is
+    # a scalar loop (3x slower). Columns are walked in scan order: a right-hand camera scans
+    # from the right, so the transposed array holds the rightmost column first.
+    order = slice(None, None, -1) if right else slice(None)
+    empty = np.inf if right else -np.inf
+    columns = np.full((width, height), empty, np.float32)
+    np.copyto(columns, u.reshape(shape)[:, order].T, where=valid.reshape(shape)[:, order].T)
+    seen = np.empty_like(columns)  # per column: the extreme column of every pixel before it
+    seen[0] = empty
+    combine = np.minimum if right else np.maximum
+    for j in range(1, width):
+        combine(seen[j - 1], columns[j - 1], out=seen[j])
     with np.errstate(invalid="ignore"):
-        if color_centre_x_mm > 0:
-            ahead = np.minimum.accumulate(columns[:, ::-1], axis=1)[:, ::-1]
-            ahead = np.concatenate([ahead[:, 1:], np.full((shape[0], 1), np.inf)], axis=1)
-            hidden = columns > ahead - tolerance_px
+        if right:
+            hidden = columns > seen - np.float32(tolerance_px)
         else:
-            behind = np.maximum.accumulate(columns, axis=1)
-            behind = np.concatenate([np.full((shape[0], 1), -np.inf), behind[:, :-1]], axis=1)
-            hidden = columns < behind + tolerance_px
+            hidden = columns < seen + np.float32(tolerance_px)
+    hidden = hidden.T[:, order]
     return hidden.reshape(-1) & valid
 
 

@@ -73,3 +73,74 @@ def encode_png(image: np.ndarray) -> bytes:
 def encode_png_bgr(image: np.ndarray) -> bytes:
     """PNG bytes for an OpenCV-style BGR uint8 image (stored as RGB, as PNG requires)."""
     return encode_png(np.ascontiguousarray(image[:, :, 2::-1]))
+
+
+_CHANNELS = {0: 1, 2: 3, 6: 4}  # PNG color type -> channels (gray, RGB, RGBA)
+
+
+def decode_png(data: bytes) -> np.ndarray | None:
+    """Decode a PNG: uint16 (H, W) or uint8 (H, W) / (H, W, 3|4) in RGB order; None if broken.
+
+    PNGs this module wrote (every row Sub- or un-filtered, not interlaced) are decoded here
+    with ISA-L's inflate and one cumulative sum per row: Sub filtering adds each byte to the
+    byte one pixel to its left modulo 256, which is a cumsum over uint8 with stride
+    ``bytes_per_pixel``. That is ~3x faster than libpng for a 640x576 depth image. Any other
+    PNG goes through OpenCV.
+    """
+    fast = _decode_sub_filtered(data)
+    if fast is not None:
+        return fast
+    import cv2
+
+    try:
+        image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+    except cv2.error:
+        return None
+    if image is not None and image.ndim == 3:
+        image = np.ascontiguousarray(image[:, :, 2::-1] if image.shape[2] == 3
+                                     else image[:, :, [2, 1, 0, 3]])
+    return image
+
+
+def _decode_sub_filtered(data: bytes) -> np.ndarray | None:
+    if len(data) < 33 or data[:8] != _SIGNATURE or data[12:16] != b"IHDR":
+        return None
+    width, height, bit_depth, color_type, _, _, interlace = struct.unpack(
+        ">IIBBBBB", data[16:29])
+    channels = _CHANNELS.get(color_type)
+    if channels is None or bit_depth not in (8, 16) or interlace or not width or not height:
+        return None
+    idat = []
+    offset = 8
+    while offset + 8 <= len(data):
+        length, kind = struct.unpack(">I4s", data[offset:offset + 8])
+        if kind == b"IDAT":
+            idat.append(data[offset + 8:offset + 8 + length])
+        elif kind == b"IEND":
+            break
+        offset += 12 + length
+    try:
+        raw = _deflate.decompress(b"".join(idat))
+    except Exception:  # zlib.error / isal's own error: a corrupt stream
+        return None
+    bytes_per_pixel = channels * bit_depth // 8
+    stride = width * bytes_per_pixel
+    if len(raw) != height * (stride + 1):
+        return None
+    rows = np.frombuffer(raw, np.uint8).reshape(height, stride + 1)
+    filters = rows[:, 0]
+    if filters.max() > _SUB_FILTER:
+        return None  # Up/Average/Paeth rows: leave them to libpng
+    pixels = rows[:, 1:].reshape(height, width, bytes_per_pixel)
+    sub = filters == _SUB_FILTER
+    if sub.all():
+        pixels = np.cumsum(pixels, axis=1, dtype=np.uint8)
+    elif sub.any():
+        pixels = pixels.copy()
+        pixels[sub] = np.cumsum(pixels[sub], axis=1, dtype=np.uint8)
+    if bit_depth == 16:
+        image = pixels.reshape(height, -1).view(">u2").astype(np.uint16)
+    else:
+        image = np.ascontiguousarray(pixels)
+    return image.reshape(height, width) if channels == 1 else image.reshape(
+        height, width, channels)

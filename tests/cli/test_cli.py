@@ -5,12 +5,11 @@ from tests.extract.helpers import run_cli
 def test_help_lists_only_implemented_commands():
     result = run_cli("--help")
     assert result.returncode == 0
-    assert "extract" in result.stdout and "simulate" in result.stdout
     # commands of later issues do not exist yet: no placeholders
     commands = {line.split()[1] for line in result.stdout.splitlines()
                 if line.startswith("│ ") and len(line.split()) > 2}
-    assert {"extract", "simulate"} <= commands
-    for later in ("label", "train", "predict", "eval-grasp"):
+    assert {"extract", "simulate", "label"} <= commands
+    for later in ("train", "predict", "eval-grasp"):
         assert later not in commands
 
 

@@ -42,3 +42,25 @@ def test_rejects_unsupported_arrays():
         encode_png(np.zeros((2, 2), np.float32))
     with pytest.raises(ValueError):
         encode_png(np.zeros((2, 2, 2), np.uint8))
+
+
+def test_decode_reads_our_pngs_and_anyone_elses():
+    import cv2
+
+    from paintlabel.io.png import decode_png
+
+    rng = np.random.default_rng(2)
+    depth = rng.integers(0, 5000, (37, 53)).astype(np.uint16)
+    rgb = rng.integers(0, 256, (37, 53, 3), dtype=np.uint8)
+    gray = rng.integers(0, 256, (37, 53), dtype=np.uint8)
+    for image in (depth, rgb, gray):
+        decoded = decode_png(encode_png(image))  # our Sub-filtered PNGs: the fast path
+        assert decoded.dtype == image.dtype and np.array_equal(decoded, image)
+        # libpng's adaptive filters (Paeth, Up, ...) go through OpenCV, same result
+        ok, other = cv2.imencode(".png", image[:, :, ::-1] if image.ndim == 3 else image)
+        assert np.array_equal(decode_png(other.tobytes()), image)
+    data = encode_png(depth)
+    assert decode_png(data[:60]) is None and decode_png(b"not a png") is None
+    broken = bytearray(data)
+    broken[45:60] = bytes(15)  # inside the zlib stream
+    assert decode_png(bytes(broken)) is None

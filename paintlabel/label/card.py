@@ -1,0 +1,107 @@
+"""The dataset card (``README.md``) and ``meta/info.json`` of a ``labels/1`` folder."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from schemas.labels import LABELS_V1, MASK_CLASSES, SPLITS
+
+_FEATURES_YAML = """\
+  features:
+  - name: recording
+    dtype: string
+  - name: capture_index
+    dtype: int32
+  - name: timestamp_us
+    dtype: int64
+  - name: depth
+    dtype: image
+  - name: color
+    dtype: image
+  - name: mask
+    dtype: image
+"""
+
+
+def write_info(directory: Path, info: dict) -> None:
+    meta = directory / "meta"
+    meta.mkdir(exist_ok=True)
+    (meta / "info.json").write_text(json.dumps(info, indent=2, sort_keys=True) + "\n")
+
+
+def write_card(directory: Path, name: str, info: dict) -> None:
+    splits = info["splits"]
+    lines = ["---", "configs:", "- config_name: default", "  data_files:"]
+    for split in SPLITS:
+        lines += [f"  - split: {split}", f"    path: data/{split}-*"]
+    lines += ["dataset_info:", _FEATURES_YAML.rstrip("\n"), "  splits:"]
+    for split in SPLITS:
+        lines += [f"  - name: {split}", f"    num_bytes: {splits[split]['bytes']}",
+                  f"    num_examples: {splits[split]['rows']}"]
+    lines += ["task_categories:", "- image-segmentation", "tags:", "- robotics", "- cloth",
+              "- depth", "- paintlabel", "---", ""]
+    rule = info["split_rule"]
+    fractions = info["positive_fraction"]
+    lines += [
+        f"# {name}",
+        "",
+        "Cloth-region segmentation labels made by `paintlabel label` from RGB-D video of a "
+        "painted cloth (red corners, yellow outer edges, green inner edges; Qian, Weng et al., "
+        "*Cloth Region Segmentation for Robust Grasp Selection*, IROS 2020). The paint gives "
+        "the labels for free: HSV thresholds on the color image, registered into the depth "
+        "camera. A network is meant to learn the regions from **depth alone**.",
+        "",
+        "## Contents",
+        "",
+        f"Schema `{LABELS_V1.id}`. Every image is in the depth camera's pixel frame at its "
+        "native resolution.",
+        "",
+        "| column | content |",
+        "|---|---|",
+        "| `recording` | recording id |",
+        "| `capture_index` | capture number within the recording (frames/1) |",
+        "| `timestamp_us` | device timestamp of the depth image, µs |",
+        "| `depth` | 16-bit PNG, millimetres, 0 = no return (the recording's own bytes) |",
+        "| `color` | 8-bit RGB PNG: the color image resampled into the depth frame, black "
+        "where the color camera saw no such point |",
+        "| `mask` | 8-bit RGB PNG: channel 0 corner, 1 outer edge, 2 inner edge; 255 = on |",
+        "",
+        "| split | captures | " + " | ".join(f"{c} px" for c in MASK_CLASSES) + " |",
+        "|---|---|" + "---|" * len(MASK_CLASSES),
+    ]
+    for split in SPLITS:
+        stats = splits[split]
+        lines.append(f"| {split} | {stats['rows']} | " + " | ".join(
+            f"{100 * stats['positive_fraction'][c]:.2f} %" for c in MASK_CLASSES) + " |")
+    lines += [
+        "",
+        "Positive pixels over all splits: " + ", ".join(
+            f"{c} {100 * fractions[c]:.2f} %" for c in MASK_CLASSES) + ".",
+        "",
+        "## How it was split",
+        "",
+        f"Each recording's timeline is cut into contiguous blocks of {rule['block_seconds']} s; "
+        "every run of six blocks is dealt four to train, one to validation and one to test "
+        f"(order drawn from seed {rule['seed']}). Captures within {rule['guard_seconds'] / 2} s "
+        "of a border between blocks of different splits are left out, so no two splits hold "
+        "near-identical neighbouring frames. Skipped captures: "
+        + (", ".join(f"{n} {reason}" for reason, n in sorted(info["skipped"].items()))
+           or "none") + ".",
+        "",
+        "## Thresholds",
+        "",
+        f"Paint thresholds `{info['paint']['source']}` (OpenCV HSV, hue 0–180), verbatim in "
+        "`meta/info.json` with the calibration of every recording and the SHA-256 of every "
+        "source shard.",
+        "",
+        "## Loading",
+        "",
+        "```python",
+        "import datasets",
+        f'ds = datasets.load_dataset("parquet", data_dir="{name}")  # or the folder\'s path',
+        'ds["train"][0]["mask"]  # a PIL image',
+        "```",
+        "",
+    ]
+    (directory / "README.md").write_text("\n".join(lines))

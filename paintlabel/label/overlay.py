@@ -1,0 +1,50 @@
+"""How label masks are drawn: one palette for previews, Rerun and (later) grasp figures.
+
+The paper's Fig. 1 colors: corners blue, outer edges yellow, inner edges green, and pixels
+that are both outer and inner edge orange.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+CLASS_IDS = {"corner": 1, "outer_edge": 2, "inner_edge": 3, "outer_and_inner": 4}
+PALETTE = {1: (40, 90, 255), 2: (255, 220, 0), 3: (0, 200, 60), 4: (255, 140, 0)}
+
+
+def class_ids(mask: np.ndarray) -> np.ndarray:
+    """(H, W) uint8 class ids of a 3-channel mask; a corner wins over the edges under it."""
+    on = mask > 0
+    ids = np.zeros(mask.shape[:2], np.uint8)
+    ids[on[:, :, 1]] = 2
+    ids[on[:, :, 2]] = 3
+    ids[on[:, :, 1] & on[:, :, 2]] = 4
+    ids[on[:, :, 0]] = 1
+    return ids
+
+
+def annotation_classes() -> list[tuple[int, str, tuple[int, int, int]]]:
+    return [(i, name, PALETTE[i]) for name, i in CLASS_IDS.items()]
+
+
+def depth_to_rgb(depth_mm: np.ndarray) -> np.ndarray:
+    """A 16-bit depth image as a viewable RGB image (near bright; holes black)."""
+    valid = depth_mm > 0
+    if not valid.any():
+        return np.zeros((*depth_mm.shape, 3), np.uint8)
+    near, far = np.percentile(depth_mm[valid], [1, 99])
+    scaled = np.clip((far - depth_mm.astype(np.float32)) / max(far - near, 1.0), 0, 1)
+    gray = (scaled * 200 + 55).astype(np.uint8)
+    gray[~valid] = 0
+    return cv2.cvtColor(gray, cv2.COLOR_GRAY2RGB)
+
+
+def draw_overlay(rgb: np.ndarray, mask: np.ndarray, alpha: float = 0.6) -> np.ndarray:
+    """``rgb`` with the mask's classes blended over it in the palette's colors."""
+    ids = class_ids(mask)
+    out = rgb.astype(np.float32)
+    for class_id, color in PALETTE.items():
+        where = ids == class_id
+        out[where] = (1 - alpha) * out[where] + alpha * np.array(color, np.float32)
+    return np.clip(out + 0.5, 0, 255).astype(np.uint8)

@@ -1,0 +1,81 @@
+"""``paintlabel label --engine ray``: the same per-capture function as a Ray Data pipeline.
+
+read_parquet (every input shard, in order) -> map(split_and_label) -> back to the driver in
+order, where the stage writes the shards exactly as the local engine does. So a cluster
+does the expensive part (decode, register, threshold, encode: ~20 ms a capture), the dataset
+comes out byte-identical to a local run, and the driver only moves bytes. Ray is optional:
+``pip install 'paintlabel[ray]'``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator
+
+from paintlabel.errors import PaintlabelError
+from paintlabel.label.capture import LabeledCapture
+from paintlabel.label.engine import split_and_label
+from paintlabel.label.sources import FRAME_COLUMNS, FrameSource
+from paintlabel.label.splits import SplitRule
+
+_RESULT_FIELDS = ("recording", "capture_index", "timestamp_us", "skipped", "labelled_px",
+                  "nbytes")
+
+
+class _LabelRows:
+    """The Ray map function: one frames/1 row in, one flat result row out."""
+
+    def __init__(self, jobs: dict, rule: SplitRule):
+        self.jobs, self.rule = jobs, rule
+
+    def __call__(self, row: dict) -> dict:
+        facts, start_us = self.jobs[row["recording"]]
+        split, result = split_and_label(row, facts, start_us, self.rule)
+        out = {key: getattr(result, key) for key in _RESULT_FIELDS}
+        out["split"] = split
+        out["positives"] = list(result.positives)
+        for column in ("depth", "color", "mask"):
+            out[column] = None if result.row is None else result.row[column]["bytes"]
+        return out
+
+
+def label_with_ray(sources: list[FrameSource], rule: SplitRule, workers: int
+                   ) -> Iterator[tuple[str | None, LabeledCapture]]:
+    try:
+        import ray
+        import ray.data
+    except ImportError:
+        raise PaintlabelError("--engine ray needs Ray: pip install 'paintlabel[ray]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        # no address: a local Ray with --workers CPUs (RAY_ADDRESS reaches a cluster instead)
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                 configure_logging=False)
+    try:
+        # Ray Data warns about its own deprecated settings whenever its context is copied
+        warnings.filterwarnings("ignore", category=DeprecationWarning, module=r"ray\.")
+        context = ray.data.DataContext.get_current()
+        context.execution_options.preserve_order = True
+        context.enable_progress_bars = False
+        jobs = {source.recording: (source.facts, source.start_us) for source in sources}
+        paths = [str(shard) for source in sources for shard in source.shards]
+        dataset = ray.data.read_parquet(paths, shuffle=None).select_columns(FRAME_COLUMNS)
+        dataset = dataset.map(_LabelRows(jobs, rule))
+        for out in dataset.iter_rows():
+            yield out["split"], _result(out)
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def _result(out: dict) -> LabeledCapture:
+    result = LabeledCapture(out["recording"], int(out["capture_index"]),
+                            None if out["timestamp_us"] is None else int(out["timestamp_us"]),
+                            skipped=out["skipped"], positives=tuple(out["positives"]),
+                            labelled_px=int(out["labelled_px"]), nbytes=int(out["nbytes"]))
+    if out["mask"] is not None:
+        result.row = {"recording": result.recording, "capture_index": result.capture_index,
+                      "timestamp_us": result.timestamp_us,
+                      **{column: {"bytes": bytes(out[column]), "path": None}
+                         for column in ("depth", "color", "mask")}}
+    return result

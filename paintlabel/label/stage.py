@@ -1,0 +1,193 @@
+"""The label stage: ``frames/1`` folders -> a ``labels/1`` dataset (shared/DESIGN.md §2.2)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tqdm import tqdm
+
+from paintlabel import __version__
+from paintlabel.errors import PaintlabelError
+from paintlabel.io.atomic import atomic_output_dir, check_output_dir
+from paintlabel.label.card import write_card, write_info
+from paintlabel.label.config import LabelConfig
+from paintlabel.label.engine import label_locally
+from paintlabel.label.paint_file import PaintThresholds, load_paint
+from paintlabel.label.rerun_labels import LabelRerun
+from paintlabel.label.sources import FrameSource, ShardHashes, open_sources
+from paintlabel.label.stats import LabelStats
+from schemas.labels import LABELS_V1, SPLITS
+from schemas.parquet import ShardWriter
+
+DEFAULT_FRAMES = Path("datasets/sim/frames")
+
+
+@dataclass
+class LabelSummary:
+    out: Path
+    stats: LabelStats
+    seconds: float = 0.0
+    warnings: list[str] = field(default_factory=list)
+    preview_lines: list[str] | None = None  # --preview: counts.csv, for the terminal
+
+    def line(self) -> str:
+        if self.preview_lines is not None:
+            return (f"wrote {len(self.preview_lines) - 1} preview captures (overlays and "
+                    f"counts.csv) to {self.out}")
+        rows = {name: s.rows for name, s in self.stats.splits.items()}
+        rate = self.stats.seen / self.seconds if self.seconds > 0 else 0.0
+        skipped = ", ".join(f"{n} {reason}" for reason, n in sorted(self.stats.skipped.items()))
+        return (f"labelled {self.stats.written} captures to {self.out}: train {rows['train']}, "
+                f"validation {rows['validation']}, test {rows['test']} "
+                f"({skipped or 'none skipped'}) in {self.seconds:.1f} s ({rate:.0f} captures/s)")
+
+
+def default_output(frames: list[Path]) -> Path:
+    """``<workspace>/labels`` when every input lies in ``<workspace>/frames``."""
+    workspaces = set()
+    for path in frames:
+        path = Path(path).resolve()
+        for parent in (path, *path.parents):
+            if parent.name == "frames":
+                workspaces.add(parent.parent)
+                break
+        else:
+            raise PaintlabelError("--out is required: the frames are not in a "
+                                  "<workspace>/frames folder", path)
+    if len(workspaces) != 1:
+        raise PaintlabelError("--out is required: the frames come from several workspaces")
+    return workspaces.pop() / "labels"
+
+
+def label(config: LabelConfig) -> LabelSummary:
+    """Run the stage; raises PaintlabelError (one line) for bad input or output."""
+    config.validate()
+    frames = config.frames or [DEFAULT_FRAMES]
+    thresholds = load_paint(config.paint)
+    sources = open_sources(frames, thresholds)
+    if config.preview:
+        from paintlabel.label.preview import write_preview
+
+        return write_preview(config, sources, thresholds)
+    out = Path(config.out) if config.out is not None else default_output(frames)
+    check_output_dir(out, config.overwrite)
+    started = time.perf_counter()
+    hashes = ShardHashes(sources)
+    stats = LabelStats()
+    summary = LabelSummary(out=out, stats=stats)
+    with atomic_output_dir(out, config.overwrite) as staging:
+        data = staging / "data"
+        data.mkdir()
+        schema = LABELS_V1.schema(_schema_metadata(sources, thresholds, config))
+        writers = {split: ShardWriter(data, split, schema, config.max_shard_bytes,
+                                      config.row_group_rows,
+                                      ["recording", "capture_index", "timestamp_us"])
+                   for split in SPLITS}
+        _run(config, sources, writers, stats)
+        shards = {split: writer.close() for split, writer in writers.items()}
+        info = _info(config, sources, thresholds, stats, shards, hashes.result())
+        write_info(staging, info)
+        write_card(staging, config.name or out.name, info)
+    summary.seconds = time.perf_counter() - started
+    summary.warnings.extend(_warnings(stats))
+    return summary
+
+
+def _run(config: LabelConfig, sources: list[FrameSource], writers: dict[str, ShardWriter],
+         stats: LabelStats) -> None:
+    if config.engine == "ray":
+        from paintlabel.label.ray_engine import label_with_ray
+
+        results = label_with_ray(sources, config.split, config.workers)
+    else:
+        results = label_locally(sources, config.split, config.workers)
+    pixels = {source.recording: _depth_pixels(source) for source in sources}
+    rerun = LabelRerun(config.rrd, sources) if config.rrd is not None else None
+    bar = tqdm(desc="label", unit="capture", total=sum(s.rows for s in sources),
+               disable=not config.progress, leave=False)
+    try:
+        for split, result in results:
+            stats.add(split, result, pixels[result.recording])
+            if result.row is not None:
+                writers[split].write(result.row, result.nbytes)
+                if rerun is not None:
+                    rerun.log(split, result)
+            bar.update()
+    finally:
+        bar.close()
+        if rerun is not None:
+            rerun.close()
+    if stats.written == 0:
+        raise PaintlabelError(f"no capture has both depth and color to label ({stats.seen} read"
+                              + "".join(f", {n} {why}" for why, n in stats.skipped.items()) + ")")
+
+
+def _depth_pixels(source: FrameSource) -> int:
+    from paintlabel.label.capture import recording_calibration
+
+    intrinsics = recording_calibration(source.facts).depth.intrinsics
+    return intrinsics.width * intrinsics.height
+
+
+def _schema_metadata(sources: list[FrameSource], thresholds: PaintThresholds,
+                     config: LabelConfig) -> dict:
+    """What a reader of one shard needs without the rest of the folder: each recording's
+    calibration (to turn pixels into metres and grasps) and how the labels were made."""
+    return {
+        "paintlabel_version": __version__,
+        "recordings": {source.recording: {
+            "calibration": source.facts.calibration, "depth_mode": source.facts.depth_mode,
+            "color_mode": source.facts.color_mode, "fps": source.metadata.get("fps")}
+            for source in sources},
+        "paint": thresholds.source,
+        "split_rule": config.split.describe(),
+    }
+
+
+def _info(config: LabelConfig, sources: list[FrameSource], thresholds: PaintThresholds,
+          stats: LabelStats, shards: dict[str, list[Path]], hashes: dict) -> dict:
+    paint = thresholds.to_dict()
+    text = paint.pop("text")
+    return {
+        "schema": LABELS_V1.id,
+        "paintlabel_version": __version__,
+        "paint": {"source": thresholds.source, "thresholds": paint, "toml": text},
+        "split_rule": config.split.describe(),
+        "splits": {split: {**stats.splits[split].describe(),
+                           "shards": [path.name for path in shards[split]],
+                           "bytes": sum(path.stat().st_size for path in shards[split])}
+                   for split in SPLITS},
+        "positive_fraction": stats.positive_fraction(),
+        "captures_read": stats.seen,
+        "skipped": dict(sorted(stats.skipped.items())),
+        "corrupt_captures": stats.corrupt,
+        "sources": [{
+            "recording": source.recording,
+            "frames": str(source.directory),
+            "captures": source.rows,
+            "shards": [{"name": shard.name, "sha256": hashes.get(shard)}
+                       for shard in source.shards],
+            "recording_source": source.metadata.get("source_name"),
+            "recording_sha256": source.metadata.get("source_sha256"),
+            "depth_mode": source.facts.depth_mode,
+            "color_mode": source.facts.color_mode,
+            "fps": source.metadata.get("fps"),
+            "calibration": source.facts.calibration,
+        } for source in sources],
+    }
+
+
+def _warnings(stats: LabelStats) -> list[str]:
+    warnings = []
+    if stats.corrupt:
+        shown = ", ".join(stats.corrupt[:10])
+        more = f" and {len(stats.corrupt) - 10} more" if len(stats.corrupt) > 10 else ""
+        warnings.append(f"skipped {len(stats.corrupt)} captures with corrupt images: "
+                        f"{shown}{more}")
+    for split, split_stats in stats.splits.items():
+        if split_stats.rows == 0 and stats.written:
+            warnings.append(f"the {split} split is empty: the recordings are shorter than six "
+                            "blocks; use a smaller --block-seconds")
+    return warnings

@@ -1,0 +1,34 @@
+"""``labels/1``: the training dataset ``paintlabel label`` writes (shared/DESIGN.md §2.2).
+
+A Hugging Face–compatible folder: ``data/{train,validation,test}-NNNNN-of-NNNNN.parquet``,
+a dataset card ``README.md`` and ``meta/info.json``. Every image is in the depth camera's
+pixel frame at native resolution: ``depth`` is the recording's 16-bit PNG (millimetres,
+0 = invalid) passed through unchanged, ``color`` the color image resampled into the depth
+frame (8-bit RGB PNG, black where no color was seen), ``mask`` an 8-bit RGB PNG with channel
+0 = corner, 1 = outer edge, 2 = inner edge, 255 = on.
+"""
+
+from __future__ import annotations
+
+import pyarrow as pa
+
+from schemas.contract import Contract
+from schemas.images import IMAGE_TYPE
+
+SPLITS = ("train", "validation", "test")
+
+LABELS_V1 = Contract(
+    name="labels",
+    version=1,
+    fields=(
+        pa.field("recording", pa.string(), nullable=False),
+        pa.field("capture_index", pa.int32(), nullable=False),
+        pa.field("timestamp_us", pa.int64(), nullable=False),
+        pa.field("depth", IMAGE_TYPE),
+        pa.field("color", IMAGE_TYPE),
+        pa.field("mask", IMAGE_TYPE),
+    ),
+)
+
+# mask channels, in order
+MASK_CLASSES = ("corner", "outer_edge", "inner_edge")

@@ -1,0 +1,148 @@
+"""``paintlabel label`` end to end on real frames folders: the dataset, its splits, its card."""
+
+import hashlib
+import json
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from paintlabel.io.png import decode_png
+from paintlabel.label import LabelConfig, SplitRule, label
+from schemas import LABELS_V1
+from tests.extract.helpers import run_cli
+
+BLOCK = 0.1  # seconds: three captures at 30 fps, so a 2 s recording has 20 blocks
+
+
+def run(frames, out, **options):
+    options.setdefault("split", SplitRule(block_seconds=BLOCK, guard_seconds=0.0))
+    return label(LabelConfig(frames=list(frames), out=out, progress=False, **options))
+
+
+def shard_bytes(out):
+    return {p.name: p.read_bytes() for p in sorted((out / "data").glob("*.parquet"))}
+
+
+def test_hugging_face_loads_three_splits_in_four_one_one(make_frames, tmp_path):
+    datasets = pytest.importorskip("datasets")
+    a, b = make_frames("a", captures=60, seed=1), make_frames("b", captures=60, seed=2)
+    out = tmp_path / "labels"
+    summary = run([a, b], out)
+    assert summary.stats.written == 120 and not summary.warnings
+    loaded = datasets.load_dataset("parquet", data_dir=str(out))
+    counts = {split: loaded[split].num_rows for split in ("train", "validation", "test")}
+    assert sum(counts.values()) == 120
+    blocks_per_recording = 60 / (BLOCK * 30)
+    for split, share in (("train", 4 / 6), ("validation", 1 / 6), ("test", 1 / 6)):
+        # exact up to one block (3 captures) per recording
+        assert abs(counts[split] - 120 * share) <= 2 * 3, counts
+    assert blocks_per_recording == 20
+    frames = {(r["recording"], r["capture_index"]): r for r in pq.read_table(
+        [*a.glob("*.parquet"), *b.glob("*.parquet")]).to_pylist()}
+    for split in ("train", "validation", "test"):
+        for row in loaded[split].select(range(3)):
+            assert row["depth"].mode == "I;16" and row["depth"].size == (320, 288)
+            assert row["color"].mode == "RGB" and row["color"].size == (320, 288)
+            assert row["mask"].mode == "RGB" and row["mask"].size == (320, 288)
+            assert set(np.unique(np.asarray(row["mask"]))) <= {0, 255}
+            source = frames[(row["recording"], row["capture_index"])]
+            assert row["timestamp_us"] == source["depth_timestamp_us"]
+            depth = np.asarray(row["depth"]).astype(np.uint16)
+            assert np.array_equal(depth, decode_png(source["depth"]["bytes"]))
+    # the card's YAML configs give the same splits
+    assert datasets.load_dataset(str(out))["validation"].num_rows == counts["validation"]
+
+
+def test_masks_find_the_paint_and_the_metadata_says_how(make_frames, tmp_path):
+    frames = make_frames("rec", captures=30)
+    out = tmp_path / "labels"
+    summary = run([frames], out, paint="sim")
+    rows = [r for p in sorted((out / "data").glob("*.parquet"))
+            for r in pq.read_table(p).to_pylist()]
+    masks = np.stack([decode_png(r["mask"]["bytes"]) for r in rows]) > 0
+    assert masks.shape == (30, 288, 320, 3) and all(masks[..., c].any() for c in range(3))
+    schema = pq.read_schema(next((out / "data").glob("train-*.parquet")))
+    metadata = LABELS_V1.validate(schema)
+    assert metadata["recordings"]["rec"]["calibration"] and metadata["paint"] == "sim"
+    info = json.loads((out / "meta" / "info.json").read_text())
+    assert info["schema"] == "labels/1" and info["paint"]["source"] == "sim"
+    assert "min_component_px = 20" in info["paint"]["toml"]
+    assert sum(info["splits"][s]["rows"] for s in info["splits"]) == 30
+    assert 0 < info["positive_fraction"]["outer_edge"] < 0.2
+    [source] = info["sources"]
+    for shard in source["shards"]:
+        expected = hashlib.sha256((frames / shard["name"]).read_bytes()).hexdigest()
+        assert shard["sha256"] == expected
+    assert source["calibration"] == metadata["recordings"]["rec"]["calibration"]
+    card = (out / "README.md").read_text()
+    assert card.startswith("---\nconfigs:") and "path: data/train-*" in card
+    assert summary.line().startswith("labelled 30 captures")
+
+
+def test_same_seed_same_bytes_for_any_worker_count(make_frames, tmp_path):
+    frames = make_frames("rec", captures=40)
+    one = tmp_path / "one"
+    run([frames], one, split=SplitRule(BLOCK, 0.04, seed=5))
+    again = tmp_path / "again"
+    run([frames], again, split=SplitRule(BLOCK, 0.04, seed=5))
+    two = tmp_path / "two"
+    run([frames], two, split=SplitRule(BLOCK, 0.04, seed=5), workers=2)
+    assert shard_bytes(one) == shard_bytes(again) == shard_bytes(two)
+    other = tmp_path / "other"
+    run([frames], other, split=SplitRule(BLOCK, 0.04, seed=6))
+    assert shard_bytes(other) != shard_bytes(one)
+
+
+def test_ray_data_pipeline_writes_the_same_dataset(make_frames, tmp_path):
+    pytest.importorskip("ray")
+    frames = make_frames("rec", captures=24)
+    local = tmp_path / "local"
+    run([frames], local)
+    ray_out = tmp_path / "ray"
+    summary = run([frames], ray_out, engine="ray", workers=2)
+    assert summary.stats.written == 24
+    assert shard_bytes(ray_out) == shard_bytes(local)
+
+
+def test_guard_gaps_and_skips_are_counted(make_frames, tmp_path):
+    frames = make_frames("rec", captures=30, drop_color=(4, 5), drop_depth=(9,))
+    summary = run([frames], tmp_path / "labels", split=SplitRule(BLOCK, 0.04))
+    skipped = summary.stats.skipped
+    assert skipped["no color"] == 2 and skipped["no depth"] == 1
+    assert skipped.get("split guard", 0) > 0
+    assert summary.stats.written + sum(skipped.values()) == 30
+
+
+def test_cli_default_output_is_the_workspace_labels_folder(make_frames, tmp_path):
+    frames = make_frames("rec", captures=12)
+    result = run_cli("label", frames.parent, "--block-seconds", "0.1", "--guard-seconds", "0")
+    assert result.returncode == 0, result.stderr
+    assert (frames.parent.parent / "labels" / "meta" / "info.json").is_file()
+    assert "labelled 12 captures" in result.stdout
+
+
+def test_rerun_recording_holds_labels_over_color_and_depth(make_frames, tmp_path):
+    chunk = pytest.importorskip("rerun.chunk")
+    frames = make_frames("rec", captures=6)
+    rrd = tmp_path / "label.rrd"
+    run([frames], tmp_path / "labels", rrd=rrd)
+    summary = chunk.RrdReader(rrd).store().summary()
+    for entity in ("/rec/color", "/rec/depth", "/rec/labels", "/counts/rec/outer_edge"):
+        assert entity in summary, entity
+    assert "SegmentationImage" in summary and "AnnotationContext" in summary
+    assert "Scalars" in summary
+
+
+def test_preview_writes_overlays_and_counts(make_frames, tmp_path):
+    frames = make_frames("rec", captures=20)
+    out = tmp_path / "preview"
+    result = run_cli("label", frames, "--preview", "4", "--paint", "sim", "--out", out)
+    assert result.returncode == 0, result.stderr
+    overlays = sorted(out.glob("rec-*.png"))
+    assert len(overlays) == 4
+    image = decode_png(overlays[0].read_bytes())
+    assert image.shape == (288, 2 * 320 + 8, 3)
+    lines = (out / "counts.csv").read_text().splitlines()
+    assert lines[0].startswith("recording,capture_index,labelled_px,corner") and len(lines) == 5
+    assert "rec\t" in result.stdout and not (out / "data").exists()
