@@ -58,18 +58,8 @@ def distort_inplace(
     # Terms whose coefficients are all zero are skipped, not multiplied by zero: the result
     # is the same to the bit and an ideal (e.g. simulated) lens costs a third of the time.
     if radial:
-        a = rs * f(intr.k3)
-        a += f(intr.k2)
-        a *= rs
-        a += f(intr.k1)
-        a *= rs
-        a += f(1)
-        b = rs * f(intr.k6)
-        b += f(intr.k5)
-        b *= rs
-        b += f(intr.k4)
-        b *= rs
-        b += f(1)
+        a = _one_plus_cubic(rs, intr.k1, intr.k2, intr.k3, f)
+        b = _one_plus_cubic(rs, intr.k4, intr.k5, intr.k6, f)
         if not b.all():
             b[b == 0] = 1  # the SDK treats a zero denominator as 1 rather than dividing by it
         a /= b  # a is now the radial factor d
@@ -97,6 +87,17 @@ def distort_inplace(
     y += np.multiply(cross, f(c * intr.fy * intr.p2), out=tmp)
     y += f(intr.fy * intr.cody + intr.cy)
     return x, y, valid
+
+
+def _one_plus_cubic(rs: np.ndarray, c1: float, c2: float, c3: float, f) -> np.ndarray:
+    """1 + c1·r² + c2·r⁴ + c3·r⁶ in Horner form, in a fresh array of rs's dtype."""
+    out = rs * f(c3)
+    out += f(c2)
+    out *= rs
+    out += f(c1)
+    out *= rs
+    out += f(1)
+    return out
 
 
 def _distort_with_jacobian(

@@ -48,14 +48,13 @@ def default_output(frames: list[Path]) -> Path:
     """``<workspace>/labels`` when every input lies in ``<workspace>/frames``."""
     workspaces = set()
     for path in frames:
-        path = Path(path).resolve()
-        for parent in (path, *path.parents):
-            if parent.name == "frames":
-                workspaces.add(parent.parent)
-                break
-        else:
+        # as given where possible (relative paths print as the user typed them)
+        candidates = (Path(path), *Path(path).parents, *Path(path).resolve().parents)
+        workspace = next((p.parent for p in candidates if p.name == "frames"), None)
+        if workspace is None:
             raise PaintlabelError("--out is required: the frames are not in a "
                                   "<workspace>/frames folder", path)
+        workspaces.add(workspace)
     if len(workspaces) != 1:
         raise PaintlabelError("--out is required: the frames come from several workspaces")
     return workspaces.pop() / "labels"

@@ -127,7 +127,9 @@ def test_rerun_recording_holds_labels_over_color_and_depth(make_frames, tmp_path
     frames = make_frames("rec", captures=6)
     rrd = tmp_path / "label.rrd"
     run([frames], tmp_path / "labels", rrd=rrd)
-    summary = chunk.RrdReader(rrd).store().summary()
+    reader = chunk.RrdReader(rrd)
+    assert reader.blueprints()  # color + labels and depth + labels side by side
+    summary = reader.store().summary()
     for entity in ("/rec/color", "/rec/depth", "/rec/labels", "/counts/rec/outer_edge"):
         assert entity in summary, entity
     assert "SegmentationImage" in summary and "AnnotationContext" in summary
