@@ -30,7 +30,9 @@ import cv2
 import numpy as np
 import pyarrow.parquet as pq
 
-REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import REPO, simulated_recording  # noqa: E402
+
 DEVICE_CALIBRATION = REPO.parent / "shared" / "fixtures" / "k4a" / "calibration.json"
 CLASSES = ("corner", "outer_edge", "inner_edge")
 
@@ -44,24 +46,6 @@ summary = label(LabelConfig(frames=[frames], out=out, paint=paint, workers=int(w
 print(json.dumps({"seconds": summary.seconds, "captures": summary.stats.seen,
                   "written": summary.stats.written}))
 """
-
-
-def cli(*args: str) -> None:
-    subprocess.run([sys.executable, "-m", "paintlabel", *args], check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
-
-def recording(work: Path, seed: int, seconds: float) -> tuple[Path, Path]:
-    """(frames folder, truth file) of a simulated recording, made once per work folder."""
-    name = f"sim{seed}"
-    mkv = work / f"seed{seed}" / "recordings" / f"{name}.mkv"
-    frames = work / f"seed{seed}" / "frames" / name
-    if not frames.is_dir():
-        print(f"simulating seed {seed} ({seconds:.0f} s at 5 fps) ...", flush=True)
-        cli("simulate", "--seconds", str(seconds), "--seed", str(seed), "--workers", "2",
-            "--out", str(mkv), "--overwrite")
-        cli("extract", str(mkv), "--out", str(frames), "--overwrite")
-    return frames, mkv.with_suffix(".truth.parquet")
 
 
 def labelled_images(frames: Path, truth_path: Path, thresholds):
@@ -134,7 +118,7 @@ def tune(work: Path, seconds: float) -> None:
     """Coordinate search over the thresholds that decide band borders, on seed 1."""
     from paintlabel.label.paint_file import ClassThresholds, HsvRange, load_paint
 
-    frames, truth = recording(work, 1, seconds)
+    frames, truth = simulated_recording(work, 1, seconds)
     base = load_paint("authors")
     raw = dataclasses.replace(base, min_component_px=0, **{
         name: dataclasses.replace(getattr(base, name), morphology=()) for name in CLASSES})
@@ -201,7 +185,7 @@ def main() -> None:
         return
     from paintlabel.label import load_paint
 
-    frames, truth = recording(args.work, args.seed, args.seconds)
+    frames, truth = simulated_recording(args.work, args.seed, args.seconds)
     for paint in ("authors", "sim"):
         scores = quality(labelled_images(frames, truth, load_paint(paint)))
         print(f"quality, --paint {paint} (seed {args.seed}, vs simulator truth):")

@@ -120,3 +120,10 @@ class RerunLog:
         self.stream.send_blueprint(rrb.Blueprint(rrb.Vertical(
             rrb.Horizontal(*panels), rrb.TimeSeriesView(name="pixels per class",
                                                         origin="/counts"))))
+
+    def image(self, entity: str, rgb: np.ndarray) -> None:
+        self.stream.log(entity, self._rr.Image(np.ascontiguousarray(rgb, np.uint8)))
+
+    def arrows2d(self, entity: str, origin, vector, rgb, label: str | None = None) -> None:
+        self.stream.log(entity, self._rr.Arrows2D(origins=[origin], vectors=[vector],
+                                                  colors=[rgb], labels=label and [label]))

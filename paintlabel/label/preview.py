@@ -16,10 +16,10 @@ from paintlabel.io.atomic import atomic_output_dir
 from paintlabel.io.png import encode_png
 from paintlabel.label.capture import label_capture
 from paintlabel.label.config import LabelConfig
-from paintlabel.label.overlay import depth_to_rgb, draw_overlay
 from paintlabel.label.paint_file import PaintThresholds
 from paintlabel.label.sources import FRAME_COLUMNS, FrameSource
 from paintlabel.label.stats import LabelStats
+from paintlabel.overlay import depth_to_rgb, draw_overlay
 from schemas.labels import MASK_CLASSES
 from schemas.parquet import iter_rows
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from paintlabel.io.png import decode_png
 from paintlabel.label.capture import LabeledCapture
-from paintlabel.label.overlay import annotation_classes, class_ids
 from paintlabel.label.sources import FrameSource
+from paintlabel.overlay import annotation_classes, class_ids
 from schemas.labels import MASK_CLASSES
 
 

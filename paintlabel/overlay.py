@@ -1,4 +1,4 @@
-"""How label masks are drawn: one palette for previews, Rerun and (later) grasp figures.
+"""How label masks and grasps are drawn: one palette for previews, Rerun and grasp figures.
 
 The paper's Fig. 1 colors: corners blue, outer edges yellow, inner edges green, and pixels
 that are both outer and inner edge orange.
@@ -48,3 +48,29 @@ def draw_overlay(rgb: np.ndarray, mask: np.ndarray, alpha: float = 0.6) -> np.nd
         where = ids == class_id
         out[where] = (1 - alpha) * out[where] + alpha * np.array(color, np.float32)
     return np.clip(out + 0.5, 0, 255).astype(np.uint8)
+
+
+MAGENTA = (255, 0, 255)
+
+
+def draw_grasp(rgb: np.ndarray, u: int, v: int, alpha: float, length: int = 40) -> np.ndarray:
+    """A magenta arrow from the grasp pixel along the grasp direction (into the cloth)."""
+    out = np.ascontiguousarray(rgb).copy()
+    tip = (int(round(u + length * np.cos(alpha))), int(round(v + length * np.sin(alpha))))
+    cv2.arrowedLine(out, (int(u), int(v)), tip, MAGENTA, 2, cv2.LINE_AA, tipLength=0.3)
+    cv2.circle(out, (int(u), int(v)), 4, MAGENTA, -1, cv2.LINE_AA)
+    return out
+
+
+def heat_map(values: np.ndarray) -> np.ndarray:
+    """An RGB heat map of a float image (NaN = black): low blue, high red."""
+    finite = np.isfinite(values)
+    image = np.zeros((*values.shape, 3), np.uint8)
+    if not finite.any():
+        return image
+    low, high = float(values[finite].min()), float(values[finite].max())
+    scaled = np.zeros(values.shape, np.uint8)
+    scaled[finite] = np.clip((values[finite] - low) / max(high - low, 1e-12) * 255, 0, 255)
+    colored = cv2.applyColorMap(scaled, cv2.COLORMAP_JET)[:, :, ::-1]
+    image[finite] = colored[finite]
+    return image

@@ -1,0 +1,36 @@
+"""``paintlabel grasp``: the figure, the JSON line, the Rerun file, clear errors."""
+
+import json
+
+import pytest
+
+from paintlabel.io.png import decode_png
+from tests.extract.helpers import assert_clean_error, run_cli
+
+
+def test_figure_and_json_for_a_labelled_capture(simulated_dataset, tmp_path):
+    out = tmp_path / "fig.png"
+    rrd = tmp_path / "grasp.rrd"
+    result = run_cli("grasp", simulated_dataset, "--split", "train", "--index", "1", "--out",
+                     out, "--rrd", rrd)
+    assert result.returncode == 0, result.stderr
+    body = json.loads(result.stdout)
+    assert body["method"] == "ours" and body["split"] == "train" and body["index"] == 1
+    figure = decode_png(out.read_bytes())
+    assert figure.shape == (576, 2 * 640 + 8, 3)
+    if body["found"]:
+        assert 0 <= body["u"] < 640 and 0 <= body["v"] < 576
+        assert tuple(figure[body["v"], body["u"]]) == (255, 0, 255)  # the magenta grasp
+    chunk = pytest.importorskip("rerun.chunk")
+    summary = chunk.RrdReader(rrd).store().summary()
+    assert "/image/regions" in summary and "/figure" in summary
+
+
+def test_bad_arguments_are_one_line(simulated_dataset, tmp_path):
+    out = tmp_path / "fig.png"
+    assert_clean_error(run_cli("grasp", simulated_dataset, "--index", "999", "--out", out),
+                       "out of range")
+    assert_clean_error(run_cli("grasp", simulated_dataset, "--method", "magic", "--out", out),
+                       "unknown --method 'magic'")
+    assert_clean_error(run_cli("grasp", tmp_path, "--out", out), "labels/1")
+    assert not out.exists()
