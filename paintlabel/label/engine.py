@@ -57,12 +57,13 @@ def label_locally(sources: list[FrameSource], rule: SplitRule, workers: int
                              initargs=(jobs, rule)) as pool:
         window: deque = deque()
         try:
-            for index, row in frame_rows(sources):
-                window.append(pool.submit(_label_in_worker, index, row))
-                if len(window) >= 4 * workers:  # bounded: memory stays flat on long inputs
-                    yield window.popleft().result()
+            # a few captures per task: each task costs a round trip through the pool
+            for chunk in _chunks(frame_rows(sources), _CHUNK):
+                window.append(pool.submit(_label_in_worker, chunk))
+                if len(window) >= 2 * workers:  # bounded: memory stays flat on long inputs
+                    yield from window.popleft().result()
             while window:
-                yield window.popleft().result()
+                yield from window.popleft().result()
         except BrokenProcessPool:
             raise PaintlabelError("a labelling worker process died (out of memory?); "
                                   "try fewer --workers") from None
@@ -71,6 +72,18 @@ def label_locally(sources: list[FrameSource], rule: SplitRule, workers: int
                 future.cancel()
 
 
+def _chunks(items: Iterator, size: int) -> Iterator[list]:
+    chunk = []
+    for item in items:
+        chunk.append(item)
+        if len(chunk) == size:
+            yield chunk
+            chunk = []
+    if chunk:
+        yield chunk
+
+
+_CHUNK = 6
 _WORKER: dict = {}
 
 
@@ -81,6 +94,9 @@ def _init_worker(jobs: list[tuple[RecordingFacts, int]], rule: SplitRule) -> Non
     _WORKER["jobs"], _WORKER["rule"] = jobs, rule
 
 
-def _label_in_worker(index: int, row: dict) -> tuple[str | None, LabeledCapture]:
-    facts, start_us = _WORKER["jobs"][index]
-    return split_and_label(row, facts, start_us, _WORKER["rule"])
+def _label_in_worker(chunk: list[tuple[int, dict]]) -> list[tuple[str | None, LabeledCapture]]:
+    results = []
+    for index, row in chunk:
+        facts, start_us = _WORKER["jobs"][index]
+        results.append(split_and_label(row, facts, start_us, _WORKER["rule"]))
+    return results
