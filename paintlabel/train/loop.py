@@ -1,0 +1,250 @@
+"""``paintlabel train``: a labels/1 dataset -> a run folder (shared/DESIGN.md §2.3).
+
+Every epoch ends with a checkpoint (model, optimiser, schedule, epoch, best score, metric
+history), written to a temporary name and renamed, so an interrupted run resumes with
+``--resume`` exactly where the last finished epoch left it — no epoch lost or repeated.
+The weights with the best validation mean IoU@0.5 are kept as ``model.pt``; at the end
+the run is scored on validation and test with them and exported to ONNX.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import torch
+from torch.utils.data import DataLoader
+from tqdm import tqdm
+
+from paintlabel import __version__
+from paintlabel.errors import PaintlabelError
+from paintlabel.train import distributed
+from paintlabel.train.config import TrainConfig, from_dict
+from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset, dataset_splits
+from paintlabel.train.evaluate import class_loss, evaluate, target_window
+from paintlabel.train.unet import build_model
+
+RUN_FORMAT = 1  # run folders of another format are refused by --resume and predict
+
+
+@dataclass
+class TrainSummary:
+    out: Path
+    epochs_run: int = 0
+    best_epoch: int = -1
+    best_score: float = float("nan")
+    metrics: dict = field(default_factory=dict)
+    seconds: float = 0.0
+    captures_per_second: float = 0.0
+    loader_share: float = 0.0
+
+    def line(self) -> str:
+        test = self.metrics.get("test", {})
+        scores = ", ".join(f"{name} {test[name]['iou@0.5']:.3f}" for name in
+                           ("corner", "outer_edge", "inner_edge") if name in test)
+        return (f"trained {self.epochs_run} epochs to {self.out} (best epoch {self.best_epoch}, "
+                f"validation mean IoU {self.best_score:.3f}; test IoU@0.5 {scores}) in "
+                f"{self.seconds:.0f} s ({self.captures_per_second:.1f} captures/s)")
+
+
+def _atomic_save(obj, path: Path) -> None:
+    temporary = path.with_name(f".{path.name}.partial")
+    torch.save(obj, temporary)
+    os.replace(temporary, path)
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    temporary = path.with_name(f".{path.name}.partial")
+    temporary.write_text(text)
+    os.replace(temporary, path)
+
+
+def _loaders(config: TrainConfig, splits, state):
+    pre = config.preprocess
+    augment = Augment(config.flip_probability, config.rotate_probability,
+                      config.rotate_degrees) if config.augment else None
+    train_set = LabelsDataset(splits["train"], pre, augment, config.seed)
+    sampler = GroupShuffle(train_set, config.seed, True, rank=state.rank, world=state.world)
+    generator = torch.Generator().manual_seed(config.seed)
+
+    def loader(dataset, batch_sampler_source, shuffle_sampler=None):
+        return DataLoader(dataset, batch_size=config.batch_size,
+                          sampler=shuffle_sampler or batch_sampler_source,
+                          num_workers=config.loader_workers, generator=generator,
+                          persistent_workers=False, drop_last=False)
+
+    evaluation = {}
+    for name in ("validation", "test"):
+        dataset = LabelsDataset(splits[name], pre)
+        evaluation[name] = loader(dataset, GroupShuffle(dataset, shuffle=False, rank=state.rank,
+                                                        world=state.world))
+    return train_set, sampler, loader(train_set, sampler), evaluation
+
+
+def _check_dataset(config: TrainConfig):
+    splits, metadata = dataset_splits(config.dataset)
+    for name in ("train", "validation"):
+        rows = sum(pq.ParquetFile(shard).metadata.num_rows for shard in splits[name])
+        if rows == 0:
+            raise PaintlabelError(f"the {name} split is empty", config.dataset)
+    return splits, metadata
+
+
+def train(config: TrainConfig) -> TrainSummary:
+    config.validate()
+    out = Path(config.out)
+    state = distributed.start(config.device)
+    started = time.perf_counter()
+    try:
+        splits, metadata = _check_dataset(config)
+        checkpoint_path = out / "checkpoint.pt"
+        if state.main:
+            _prepare_run_folder(out, config)
+        device = torch.device(config.device if config.device == "cpu" else
+                              f"cuda:{state.local_rank}")
+        if config.device == "cuda" and not torch.cuda.is_available():
+            raise PaintlabelError("--device cuda: no CUDA device is available")
+        torch.manual_seed(config.seed)
+        np.random.seed(config.seed)
+        model = build_model(config.network).to(device)
+        optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+        schedule = torch.optim.lr_scheduler.StepLR(optimizer, config.lr_step_epochs,
+                                                   config.lr_gamma)
+        history, best_score, best_epoch, start_epoch = [], -1.0, -1, 0
+        if config.resume and checkpoint_path.exists():
+            saved = torch.load(checkpoint_path, map_location=device, weights_only=False)
+            if saved.get("format") != RUN_FORMAT:
+                raise PaintlabelError("checkpoint from another paintlabel version",
+                                      checkpoint_path)
+            model.load_state_dict(saved["model"])
+            optimizer.load_state_dict(saved["optimizer"])
+            schedule.load_state_dict(saved["schedule"])
+            torch.set_rng_state(saved["torch_rng"])
+            history, best_score, best_epoch = saved["history"], saved["best_score"], saved[
+                "best_epoch"]
+            start_epoch = saved["epoch"]
+        net = model
+        if state.enabled:
+            model = torch.nn.parallel.DistributedDataParallel(
+                model, device_ids=None if config.device == "cpu" else [state.local_rank])
+        scaler = torch.amp.GradScaler("cuda", enabled=config.device == "cuda")
+        train_set, sampler, train_loader, evaluation = _loaders(config, splits, state)
+        rerun = None
+        if state.main:
+            from paintlabel.train.rerun_train import TrainRerun
+
+            rerun = TrainRerun(out / "train.rrd", evaluation["validation"].dataset,
+                               config.rrd_captures, history)
+        seen, loader_seconds, compute_seconds = 0, 0.0, 0.0
+        for epoch in range(start_epoch, config.epochs):
+            sampler.set_epoch(epoch)
+            train_set.set_epoch(epoch)
+            model.train()
+            losses = []
+            bar = tqdm(train_loader, desc=f"epoch {epoch + 1}/{config.epochs}", unit="batch",
+                       disable=not (config.progress and state.main), leave=False)
+            waited = time.perf_counter()
+            for step, (x, y, _) in enumerate(bar):
+                if config.max_batches is not None and step >= config.max_batches:
+                    break
+                loader_seconds += time.perf_counter() - waited
+                computed = time.perf_counter()
+                x, y = x.to(device), y.to(device)
+                with torch.autocast("cuda", enabled=config.device == "cuda"):
+                    logits = model(x)
+                loss = class_loss(logits, target_window(model, y), config.pos_weight)
+                optimizer.zero_grad(set_to_none=True)
+                scaler.scale(loss).backward()
+                scaler.step(optimizer)
+                scaler.update()
+                losses.append(loss.item())
+                seen += x.shape[0] * state.world
+                compute_seconds += time.perf_counter() - computed
+                bar.set_postfix(loss=f"{losses[-1]:.4f}")
+                waited = time.perf_counter()
+            bar.close()
+            schedule.step()
+            # the bare network: DDP's forward would sync buffers, and the processes' shares
+            # of a split differ by one capture
+            scores = evaluate(net, evaluation["validation"], device,
+                              config.preprocess.stride, state)
+            record = {"epoch": epoch + 1, "loss": float(np.mean(losses)) if losses else None,
+                      "learning_rate": optimizer.param_groups[0]["lr"], "validation": scores}
+            history.append(record)
+            improved = scores["mean_iou@0.5"] > best_score
+            if improved:
+                best_score, best_epoch = scores["mean_iou@0.5"], epoch + 1
+            if state.main:
+                if improved:
+                    _atomic_save({"format": RUN_FORMAT, "config": config.to_dict(),
+                                  "state_dict": net.state_dict(), "epoch": epoch + 1,
+                                  "input_shape": list(train_set[0][0].shape[-2:])},
+                                 out / "model.pt")
+                _atomic_save({"format": RUN_FORMAT, "model": net.state_dict(),
+                              "optimizer": optimizer.state_dict(),
+                              "schedule": schedule.state_dict(),
+                              "torch_rng": torch.get_rng_state(), "epoch": epoch + 1,
+                              "history": history, "best_score": best_score,
+                              "best_epoch": best_epoch}, checkpoint_path)
+                rerun.epoch(epoch + 1, record, net, device)
+        summary = TrainSummary(out=out, epochs_run=len(history), best_epoch=best_epoch,
+                               best_score=best_score)
+        elapsed = time.perf_counter() - started
+        summary.captures_per_second = seen / max(loader_seconds + compute_seconds, 1e-9)
+        summary.loader_share = loader_seconds / max(loader_seconds + compute_seconds, 1e-9)
+        # score the best weights on validation and test (once rank 0 has written them)
+        distributed.barrier(state)
+        best = torch.load(out / "model.pt", map_location=device, weights_only=False)
+        net.load_state_dict(best["state_dict"])
+        summary.metrics = {name: evaluate(net, evaluation[name], device,
+                                          config.preprocess.stride, state)
+                           for name in ("validation", "test")}
+        if state.main:
+            document = {"format": RUN_FORMAT, "paintlabel_version": __version__,
+                        "best_epoch": best_epoch, "history": history, **summary.metrics,
+                        "training": {"captures_per_second": summary.captures_per_second,
+                                     "loader_share": summary.loader_share,
+                                     "seconds": elapsed}}
+            _atomic_text(out / "metrics.json", json.dumps(document, indent=2) + "\n")
+            from paintlabel.train.export import export_onnx
+
+            export_onnx(out)
+            rerun.close()
+        summary.seconds = time.perf_counter() - started
+        return summary
+    finally:
+        distributed.stop(state)
+
+
+def _prepare_run_folder(out: Path, config: TrainConfig) -> None:
+    if out.exists() and not out.is_dir():
+        raise PaintlabelError("output path exists and is not a folder", out)
+    config_path = out / "config.json"
+    if out.exists() and any(out.iterdir()):
+        if config.resume and config_path.exists():
+            saved = json.loads(config_path.read_text())
+            if saved.get("format") != RUN_FORMAT:
+                raise PaintlabelError("run folder from another paintlabel version", out)
+            previous = from_dict(saved["config"])
+            if previous.network != config.network or previous.preprocess != config.preprocess:
+                raise PaintlabelError("--resume with another network or preprocessing than "
+                                      "the run was started with", out)
+            return
+        if not config.overwrite:
+            raise PaintlabelError("run folder exists and is not empty (use --resume or "
+                                  "--overwrite)", out)
+        for child in out.iterdir():
+            if child.is_file():
+                child.unlink()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PaintlabelError(f"cannot write the run folder ({exc.strerror})", out) from None
+    _atomic_text(config_path, json.dumps({"format": RUN_FORMAT, "paintlabel_version":
+                                          __version__, "config": config.to_dict()},
+                                         indent=2) + "\n")

@@ -1,0 +1,152 @@
+"""``paintlabel predict RUN INPUT --out DIR``: the segmenter on new depth, and its grasps.
+
+INPUT is a ``frames/1`` folder, a ``labels/1`` dataset, an Azure Kinect recording (.mkv) or
+one 16-bit depth PNG. Per capture DIR gets ``NAME.corner.png``, ``NAME.outer_edge.png``,
+``NAME.inner_edge.png`` (8-bit probabilities in the full depth frame, 0 outside the
+network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice on those maps) and
+``NAME.overlay.png`` (the Fig. 1-style figure); ``predictions.jsonl`` lists them all.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from paintlabel.errors import PaintlabelError
+from paintlabel.io.atomic import atomic_output_dir
+from paintlabel.io.png import decode_png, encode_png
+from paintlabel.train.evaluate import batch_probabilities
+from paintlabel.train.export import load_run
+from paintlabel.train.preprocess import prepare_depth, to_native
+from schemas.labels import MASK_CLASSES
+
+
+@dataclass
+class PredictSummary:
+    out: Path
+    captures: int = 0
+    grasps: int = 0
+    seconds: float = 0.0
+
+    def line(self) -> str:
+        return (f"predicted {self.captures} captures ({self.grasps} with a grasp) to "
+                f"{self.out} in {self.seconds:.1f} s")
+
+
+def depth_images(source: Path) -> Iterator[tuple[str, np.ndarray]]:
+    """(name, uint16 depth) of every capture in a frames/labels folder, recording or PNG."""
+    source = Path(source)
+    if source.is_file() and source.suffix.lower() == ".png":
+        depth = decode_png(source.read_bytes())
+        if depth is None or depth.dtype != np.uint16 or depth.ndim != 2:
+            raise PaintlabelError("not a 16-bit single-channel depth PNG", source)
+        yield source.stem, depth
+        return
+    if source.is_file():
+        yield from _recording_depth(source)
+        return
+    from schemas.frames import FRAMES_V1
+    from schemas.labels import LABELS_V1
+    from schemas.parquet import contract_shards, iter_rows
+
+    if (source / "data").is_dir():
+        shards, _ = contract_shards(source / "data", LABELS_V1)
+    else:
+        shards, _ = contract_shards(source, FRAMES_V1)
+    for row in iter_rows(shards, ["recording", "capture_index", "depth"], batch_rows=16):
+        if row["depth"] is None:
+            continue
+        depth = decode_png(row["depth"]["bytes"])
+        if depth is not None:
+            yield f"{row['recording']}-{row['capture_index']:06d}", depth
+
+
+def _recording_depth(path: Path) -> Iterator[tuple[str, np.ndarray]]:
+    from paintlabel.k4a.color_formats import decode_depth
+    from paintlabel.k4a.recording import open_recording
+
+    with open_recording(path) as recording:
+        track = recording.info.tracks.get("depth")
+        if track is None:
+            raise PaintlabelError("recording has no depth track", path)
+        for capture in recording.captures():
+            image = capture.images.get("depth")
+            if image is not None:
+                depth = decode_depth(recording.read(image), track.fourcc, track.width,
+                                     track.height)
+                yield f"{path.stem}-{capture.index:06d}", np.asarray(depth, np.uint16)
+
+
+def predict(run: Path, source: Path, out: Path, overwrite: bool = False,
+            rrd: Path | None = None, device: str = "cpu", progress: bool = True
+            ) -> PredictSummary:
+    from paintlabel.grasp import Observation, run_method
+    from paintlabel.grasp.figure import grasp_figure
+
+    model, config = load_run(run, device)
+    pre = config.preprocess
+    started = time.perf_counter()
+    summary = PredictSummary(out=Path(out))
+    rerun = None
+    if rrd is not None:
+        from paintlabel.rerun_log import RerunLog
+
+        rerun = RerunLog(rrd, application_id="paintlabel-predict", recording_id="predict")
+    images = depth_images(source)
+    first = next(images, None)
+    if first is None:
+        raise PaintlabelError("no depth image to predict on", source)
+
+    def checked():
+        # every image must give the input the network was trained on; the first is checked
+        # before the progress bar starts, so a wrong input is one line
+        for name, depth in itertools.chain([first], images):
+            x = prepare_depth(depth, pre)
+            if tuple(x.shape) != tuple(model.input_shape):
+                raise PaintlabelError(f"depth image {name} is {depth.shape[1]}x"
+                                      f"{depth.shape[0]}: the network expects input "
+                                      f"{model.input_shape} after its crop and stride", source)
+            yield name, depth, x
+
+    stream = checked()
+    head = next(stream)
+    with atomic_output_dir(out, overwrite) as staging:
+        lines = []
+        for number, (name, depth, x) in enumerate(tqdm(
+                itertools.chain([head], stream), unit="capture", desc="predict",
+                disable=not progress, leave=False)):
+            probabilities = batch_probabilities(model, x, device)
+            top, left, height, width = model.output_window(*x.shape)
+            full = np.zeros((3, *x.shape), np.float32)
+            full[:, top:top + height, left:left + width] = probabilities
+            native = to_native(full, depth.shape, pre)
+            maps = (np.clip(native, 0, 1) * 255 + 0.5).astype(np.uint8)
+            for c, cls in enumerate(MASK_CLASSES):
+                (staging / f"{name}.{cls}.png").write_bytes(encode_png(maps[c]))
+            observation = Observation(depth_mm=depth, corner=maps[0], outer=maps[1],
+                                      inner=maps[2])
+            grasp = run_method("ours", observation)
+            record = {"name": name, **grasp.to_dict()}
+            (staging / f"{name}.grasp.json").write_text(json.dumps(record) + "\n")
+            figure = grasp_figure(observation, grasp)
+            (staging / f"{name}.overlay.png").write_bytes(encode_png(figure))
+            lines.append(json.dumps(record))
+            summary.captures += 1
+            summary.grasps += grasp.found
+            if rerun is not None:
+                rerun.set_capture(number, None)
+                rerun.depth_image("depth", depth)
+                rerun.image("overlay", figure)
+        (staging / "predictions.jsonl").write_text("\n".join(lines) + "\n")
+    if rerun is not None:
+        rerun.close()
+    summary.seconds = time.perf_counter() - started
+    return summary
+

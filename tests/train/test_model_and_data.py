@@ -1,0 +1,98 @@
+"""The U-Net, the shared preprocessing, the metrics and the on-demand dataset."""
+
+import numpy as np
+import pytest
+import torch
+
+from paintlabel.errors import PaintlabelError
+from paintlabel.train.config import PRESETS, Preprocess
+from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset, dataset_splits
+from paintlabel.train.metrics import SegmentationMetrics, match_points
+from paintlabel.train.preprocess import prepare_depth, prepare_mask, to_native
+from paintlabel.train.unet import UNet, build_model
+
+
+@pytest.mark.parametrize("height, width", [(243, 255), (64, 80), (37, 50)])
+def test_same_padding_keeps_any_input_size(height, width):
+    model = UNet(base_channels=4, depth=4).eval()
+    assert model(torch.zeros(2, 1, height, width)).shape == (2, 3, height, width)
+    batch_norms = [m for m in model.modules() if isinstance(m, torch.nn.BatchNorm2d)]
+    convs = [m for m in model.modules() if isinstance(m, torch.nn.Conv2d)
+             and m.kernel_size == (3, 3)]
+    assert len(batch_norms) == len(convs) == 2 * (4 + 1 + 4)  # after every 3 x 3 conv
+
+
+def test_presets_are_the_authors_and_the_papers_networks():
+    authors = build_model(PRESETS["authors"]["network"])
+    widths = [block[0].out_channels for block in authors.down]
+    assert widths == [16, 32, 64, 128, 256]
+    paper = PRESETS["paper"]["network"]
+    assert paper.base_channels == 64 and paper.padding == "valid"
+    valid = UNet(base_channels=2, depth=2, padding="valid").eval()
+    top, left, height, width = valid.output_window(100, 120)
+    assert valid(torch.zeros(1, 1, 100, 120)).shape[-2:] == (height, width)
+    assert (top, left) == ((100 - height) // 2, (120 - width) // 2) and height < 100
+
+
+def test_one_preprocessing_fills_holes_and_normalises():
+    depth = np.full((40, 60), 700, np.uint16)
+    depth[10:20, 10:30] = 650
+    depth[0, 0] = 0  # a hole becomes the farthest depth, as the table around it
+    x = prepare_depth(depth, Preprocess(crop=None, stride=1))
+    assert x.dtype == np.float32 and x.min() == 0 and x.max() == 1 and x[0, 0] == 1
+    assert np.all(x[10:20, 10:30] == 0)
+    assert np.all(prepare_depth(np.zeros((8, 8), np.uint16), Preprocess(None, 1)) == 0)
+    with pytest.raises(PaintlabelError, match="16-bit"):
+        prepare_depth(depth.astype(np.float32), Preprocess(None, 1))
+    with pytest.raises(PaintlabelError, match="smaller than the network's crop"):
+        prepare_depth(depth, Preprocess(crop=(0, 0, 80, 80), stride=1))
+    mask = np.zeros((40, 60, 3), np.uint8)
+    mask[6, 6, 1] = 255  # crop-local (2, 2): kept by the stride
+    mask[7, 6, 1] = 255  # crop-local (3, 2): dropped by it
+    pre = Preprocess(crop=(4, 4, 32, 48), stride=2)
+    y = prepare_mask(mask, pre)
+    assert y.shape == (3, 16, 24) and y[1, 1, 1] == 1 and y.sum() == 1
+    back = to_native(y, (40, 60), pre)
+    assert back.shape == (3, 40, 60) and back[1, 6:8, 6:8].min() == 1 and back.sum() == 4
+
+
+def test_metrics_on_known_predictions():
+    truth = np.zeros((1, 3, 40, 40), np.float32)
+    truth[0, :, 10:20, 10:20] = 1
+    metrics = SegmentationMetrics(stride=1)
+    metrics.add(truth * 0.9 + 0.05, truth)  # perfect at either threshold
+    result = metrics.result()
+    for name in ("corner", "outer_edge", "inner_edge"):
+        assert result[name]["iou@0.5"] == 1 and result[name]["average_precision"] == 1
+    assert result["corner"]["f1@20px"] == 1
+    shifted = SegmentationMetrics(stride=1)
+    prediction = np.zeros_like(truth)
+    prediction[0, :, 10:20, 15:25] = 0.7
+    shifted.add(prediction, truth)
+    r = shifted.result()["outer_edge"]
+    assert r["iou@0.5"] == pytest.approx(50 / 150) and r["precision"] == 0.5
+    assert r["iou@0.6"] == pytest.approx(50 / 150)
+    assert match_points(np.array([[0.0, 0], [50, 50]]), np.array([[3.0, 4], [90, 90]]), 20) == 1
+
+
+def test_the_dataset_decodes_on_demand_and_augments_depth_and_mask_alike(tiny_dataset):
+    splits, _ = dataset_splits(tiny_dataset)
+    pre = Preprocess(crop=None, stride=4)
+    dataset = LabelsDataset(splits["train"], pre, Augment(1.0, 0.0, 30), seed=1)
+    plain = LabelsDataset(splits["train"], pre)
+    assert len(dataset) == len(plain) > 0
+    x, y, index = dataset[0]
+    x0, y0, _ = plain[0]
+    assert x.shape == (1, 72, 80) and y.shape == (3, 72, 80) and index == 0
+    # both flips applied (p = 1) to depth and mask together
+    assert torch.equal(x[0], x0[0].flip(0).flip(1)) and torch.equal(y, y0.flip(1).flip(2))
+    again = LabelsDataset(splits["train"], pre, Augment(0.5, 0.5, 30), seed=1)
+    a, b = again[3], again[3]
+    assert torch.equal(a[0], b[0])  # the draw depends on (seed, epoch, index) only
+    sampler = GroupShuffle(plain, seed=0)
+    order = list(sampler)
+    assert sorted(order) == list(range(len(plain)))
+    sampler.set_epoch(1)
+    assert list(sampler) != order and sorted(sampler) == list(range(len(plain)))
+    shares = [list(GroupShuffle(plain, rank=r, world=2)) for r in (0, 1)]
+    assert len(shares[0]) == len(shares[1]) and set(shares[0]) | set(shares[1]) == set(order)

@@ -1,0 +1,120 @@
+"""``paintlabel train`` end to end on a tiny dataset: the run folder, resume, ONNX, predict,
+torchrun with two CPU processes, bad input."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from paintlabel.io.png import encode_png
+from paintlabel.train.export import load_run
+from paintlabel.train.loop import train
+from tests.extract.helpers import assert_clean_error, run_cli
+from tests.train.conftest import tiny_config
+
+
+@pytest.fixture(scope="module")
+def run(tiny_dataset, tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "tiny"
+    summary = train(tiny_config(tiny_dataset, out))
+    return out, summary
+
+
+def test_the_run_folder_is_complete(run):
+    out, summary = run
+    for name in ("config.json", "model.pt", "metrics.json", "model.onnx", "train.rrd",
+                 "checkpoint.pt"):
+        assert (out / name).is_file(), name
+    metrics = json.loads((out / "metrics.json").read_text())
+    for split in ("validation", "test"):
+        for cls in ("corner", "outer_edge", "inner_edge"):
+            assert set(metrics[split][cls]) >= {"iou@0.5", "iou@0.6", "precision", "recall",
+                                                 "f1", "average_precision"}
+        assert "f1@20px" in metrics[split]["corner"]
+    assert len(metrics["history"]) == 2 and summary.epochs_run == 2
+    config = json.loads((out / "config.json").read_text())["config"]
+    assert config["preprocess"] == {"crop": None, "stride": 4} and config["pos_weight"] == 20
+    assert 0 <= metrics["training"]["loader_share"] <= 1
+
+
+def test_resume_continues_without_losing_or_repeating_an_epoch(tiny_dataset, tmp_path, run):
+    out, _ = run
+    partial = tmp_path / "partial"
+    train(tiny_config(tiny_dataset, partial, epochs=1))
+    resumed = train(tiny_config(tiny_dataset, partial, epochs=2, resume=True))
+    history = json.loads((partial / "metrics.json").read_text())["history"]
+    assert [h["epoch"] for h in history] == [1, 2] and resumed.epochs_run == 2
+    whole = torch.load(out / "checkpoint.pt", weights_only=False)["model"]
+    again = torch.load(partial / "checkpoint.pt", weights_only=False)["model"]
+    for key in whole:
+        assert torch.equal(whole[key], again[key]), key
+
+
+def test_onnx_runtime_matches_pytorch(run):
+    ort = pytest.importorskip("onnxruntime")
+    out, _ = run
+    model, _ = load_run(out)
+    x = np.random.default_rng(0).random((2, 1, *model.input_shape)).astype(np.float32)
+    session = ort.InferenceSession(str(out / "model.onnx"))
+    onnx_out = session.run(None, {"depth": x})[0]
+    with torch.no_grad():
+        torch_out = model(torch.from_numpy(x)).numpy()
+    assert np.abs(onnx_out - torch_out).max() < 1e-4
+
+
+def test_predict_on_frames_labels_recordings_and_a_png(run, tiny_dataset, tmp_path):
+    out, _ = run
+    workspace = tiny_dataset.parent
+    frames = workspace / "frames" / "tiny"
+    depth = np.full((288, 320), 700, np.uint16)
+    png = tmp_path / "one.png"
+    png.write_bytes(encode_png(depth))
+    for source, count in ((frames, 36), (tiny_dataset, None),
+                          (workspace / "recordings" / "tiny.mkv", 36), (png, 1)):
+        target = tmp_path / f"pred-{source.name}"
+        result = run_cli("predict", out, source, "--out", target)
+        assert result.returncode == 0, result.stderr
+        lines = (target / "predictions.jsonl").read_text().splitlines()
+        assert count is None or len(lines) == count
+        first = json.loads(lines[0])["name"]
+        for suffix in ("corner.png", "outer_edge.png", "inner_edge.png", "grasp.json",
+                       "overlay.png"):
+            assert (target / f"{first}.{suffix}").is_file()
+
+
+def test_bad_input_is_one_clear_line(run, tiny_dataset, tmp_path):
+    out, _ = run
+    assert_clean_error(run_cli("train", tmp_path, "--out", tmp_path / "r"), "labels/1")
+    wrong = tmp_path / "wrong.png"
+    wrong.write_bytes(encode_png(np.zeros((10, 12), np.uint16)))
+    assert_clean_error(run_cli("predict", out, wrong, "--out", tmp_path / "p"),
+                       "network expects input")
+    rgb = tmp_path / "rgb.png"
+    rgb.write_bytes(encode_png(np.zeros((288, 320, 3), np.uint8)))
+    assert_clean_error(run_cli("predict", out, rgb, "--out", tmp_path / "q"),
+                       "not a 16-bit single-channel depth PNG")
+    old = tmp_path / "old-run"
+    old.mkdir()
+    saved = torch.load(out / "model.pt", weights_only=False)
+    torch.save({**saved, "format": 0}, old / "model.pt")
+    assert_clean_error(run_cli("predict", old, wrong, "--out", tmp_path / "s"),
+                       "another paintlabel version")
+    assert_clean_error(run_cli("train", tiny_dataset, "--out", out), "--resume or --overwrite")
+
+
+def test_torchrun_trains_with_two_cpu_processes(tiny_dataset, tmp_path):
+    out = tmp_path / "ddp"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    result = subprocess.run(
+        [sys.executable, "-m", "torch.distributed.run", "--nproc-per-node", "2",
+         "--master-port", "29533", "-m", "paintlabel", "train", str(tiny_dataset), "--out",
+         str(out), "--epochs", "1", "--width", "4", "--depth", "2", "--crop", "none",
+         "--stride", "4", "--batch-size", "4", "--loader-workers", "0"],
+        capture_output=True, text=True, env=env, timeout=120)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.count("trained 1 epochs") == 1  # rank 0 reports
+    assert (out / "model.pt").is_file() and (out / "metrics.json").is_file()
