@@ -15,7 +15,8 @@ from paintlabel.train.unet import build_model
 
 
 def load_run(run: Path, device: str = "cpu"):
-    """(model in eval mode, TrainConfig) of a run folder; PaintlabelError if it is not one."""
+    """(model ready for inference, TrainConfig) of a run folder; PaintlabelError if it is
+    not one."""
     from paintlabel.train.loop import RUN_FORMAT
 
     run = Path(run)
@@ -35,7 +36,7 @@ def load_run(run: Path, device: str = "cpu"):
     model.load_state_dict(saved["state_dict"])
     model.input_shape = tuple(saved.get("input_shape") or input_shape((576, 640),
                                                                        config.preprocess))
-    return model.to(device).eval(), config
+    return model.to(device).for_inference(), config
 
 
 def export_onnx(run: Path) -> Path:

@@ -40,6 +40,9 @@ class UNet(nn.Module):
         self.head = nn.Conv2d(widths[0], classes, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        # channels-last lets oneDNN's CPU convolutions run ~1.3x faster in training and
+        # ~2x in inference; the model's parameters are converted by to_channels_last()
+        x = x.contiguous(memory_format=torch.channels_last)
         height, width = x.shape[-2:]
         if self.same:
             multiple = 2 ** self.depth
@@ -58,7 +61,22 @@ class UNet(nn.Module):
                 skip = skip[..., dy:dy + x.shape[-2], dx:dx + x.shape[-1]]
             x = merge(torch.cat([skip, x], dim=1))
         x = self.head(x)
-        return x[..., :height, :width] if self.same else x
+        x = x[..., :height, :width] if self.same else x
+        return x.contiguous()
+
+    def for_inference(self) -> UNet:
+        """Eval mode with every batch norm folded into the convolution before it (the same
+        function, fewer passes over memory), channels-last."""
+        from torch.nn.utils.fusion import fuse_conv_bn_eval
+
+        self.eval()
+        for block in self.modules():
+            if isinstance(block, DoubleConv):
+                for conv, norm in ((0, 1), (3, 4)):
+                    if isinstance(block[norm], nn.BatchNorm2d):
+                        block[conv] = fuse_conv_bn_eval(block[conv], block[norm])
+                        block[norm] = nn.Identity()
+        return self.to(memory_format=torch.channels_last)
 
     def output_window(self, height: int, width: int) -> tuple[int, int, int, int]:
         """(top, left, height, width) of the input region the output covers."""
@@ -71,4 +89,5 @@ class UNet(nn.Module):
 
 
 def build_model(network) -> UNet:
-    return UNet(1, 3, network.base_channels, network.depth, network.padding)
+    model = UNet(1, 3, network.base_channels, network.depth, network.padding)
+    return model.to(memory_format=torch.channels_last)
