@@ -98,9 +98,8 @@ def train_command(
 
 
 def _default_run(dataset: Path, preset: str) -> Path:
-    dataset = Path(dataset)
-    workspace = dataset.parent if dataset.name == "labels" else dataset.parent
-    return workspace / "runs" / preset
+    """``<workspace>/runs/<preset>`` beside the dataset (``<workspace>/labels``)."""
+    return Path(dataset).parent / "runs" / preset
 
 
 def predict_command(

@@ -178,17 +178,25 @@ def segment_edge(observation: Observation, *, task: str = "edges", seed: int = 0
     return _along_gradient(method, pixel, gx, gy, 1.0, score=cloth)
 
 
+def _ablation_region(observation: Observation, task: str, threshold: float):
+    """(the pixels an ablation picks from — outer edge or corners — or why there are none,
+    the inner edge)."""
+    outer, inner, corner = prepare_masks(observation.outer, observation.inner,
+                                         observation.corner, threshold)
+    region = corner if task == "corners" else outer
+    if region is None or not region.any():
+        return f"no {'corner' if task == 'corners' else 'outer-edge'} pixels", inner
+    return region, inner
+
+
 def no_direction_prediction(observation: Observation, *, task: str = "edges", seed: int = 0,
                             threshold: float = 0.5) -> Grasp:
     """Ablation: a random outer-edge (or corner) pixel, the direction toward the centre of
     the outer edges' (or corners') bounding box."""
     method = "no-direction-prediction"
-    outer, _, corner = prepare_masks(observation.outer, observation.inner,
-                                     observation.corner, threshold)
-    region = corner if task == "corners" else outer
-    if region is None or not region.any():
-        return Grasp.none(method, f"no {'corner' if task == 'corners' else 'outer-edge'} "
-                                  "pixels")
+    region, _ = _ablation_region(observation, task, threshold)
+    if isinstance(region, str):
+        return Grasp.none(method, region)
     row, col = _random_pixel(region, seed)
     x, y, w, h = cv2.boundingRect(region.astype(np.uint8))
     dx, dy = x + 0.5 * w - col, y + 0.5 * h - row
@@ -202,12 +210,9 @@ def no_directional_uncertainty(observation: Observation, *, task: str = "edges",
     """Ablation: a random outer-edge (or corner) pixel, our direction (toward its nearest
     inner-edge pixel) without the uncertainty."""
     method = "no-directional-uncertainty"
-    outer, inner, corner = prepare_masks(observation.outer, observation.inner,
-                                         observation.corner, threshold)
-    region = corner if task == "corners" else outer
-    if region is None or not region.any():
-        return Grasp.none(method, f"no {'corner' if task == 'corners' else 'outer-edge'} "
-                                  "pixels")
+    region, inner = _ablation_region(observation, task, threshold)
+    if isinstance(region, str):
+        return Grasp.none(method, region)
     if inner is None or not inner.any():
         return Grasp.none(method, "no inner-edge pixels")
     row, col = _random_pixel(region, seed)

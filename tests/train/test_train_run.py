@@ -106,6 +106,16 @@ def test_bad_input_is_one_clear_line(run, tiny_dataset, tmp_path):
     assert_clean_error(run_cli("train", tiny_dataset, "--out", out), "--resume or --overwrite")
 
 
+def test_an_empty_split_is_refused(tiny_dataset, tmp_path):
+    from paintlabel.label import LabelConfig, SplitRule, label
+
+    one_block = tmp_path / "one-block"
+    label(LabelConfig(frames=[tiny_dataset.parent / "frames"], out=one_block, progress=False,
+                      split=SplitRule(block_seconds=60.0, guard_seconds=0.0)))
+    result = run_cli("train", one_block, "--out", tmp_path / "r", "--epochs", "1")
+    assert_clean_error(result, "split is empty")
+
+
 def test_torchrun_trains_with_two_cpu_processes(tiny_dataset, tmp_path):
     out = tmp_path / "ddp"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
