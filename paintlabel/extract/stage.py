@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
-import threading
 import time
 from collections import deque
 from collections.abc import Iterator
@@ -20,11 +18,10 @@ from paintlabel.errors import CalibrationError, PaintlabelError, RecordingError
 from paintlabel.extract.config import ExtractConfig
 from paintlabel.extract.encode import EncodedCapture, RawCapture, TrackFormat, encode_capture
 from paintlabel.io.atomic import atomic_output_dir, check_output_dir
+from paintlabel.io.hashing import BackgroundSha256
 from paintlabel.k4a.recording import CaptureRef, K4ARecording, RecordingInfo, open_recording
 from schemas.frames import FRAMES_V1, FrameMetadata
 from schemas.parquet import ShardWriter
-
-HASH_CHUNK = 8 << 20
 
 
 @dataclass
@@ -49,27 +46,17 @@ class ExtractSummary:
 
 
 class _FileHash:
-    """SHA-256 of the source, computed alongside the extraction (hashlib drops the GIL)."""
+    """SHA-256 of the source, computed alongside the extraction."""
 
     def __init__(self, path: Path):
-        self._digest = hashlib.sha256()
-        self._error: OSError | None = None
-        self._thread = threading.Thread(target=self._run, args=(path,), daemon=True)
-        self._thread.start()
-
-    def _run(self, path: Path) -> None:
-        try:
-            with open(path, "rb") as source:
-                while chunk := source.read(HASH_CHUNK):
-                    self._digest.update(chunk)
-        except OSError as exc:
-            self._error = exc
+        self._path = Path(path)
+        self._hash = BackgroundSha256([self._path])
 
     def hexdigest(self) -> str:
-        self._thread.join()
-        if self._error is not None:
-            raise PaintlabelError(f"cannot read the recording ({self._error.strerror})")
-        return self._digest.hexdigest()
+        digest = self._hash.result()[self._path]
+        if isinstance(digest, OSError):
+            raise PaintlabelError(f"cannot read the recording ({digest.strerror})")
+        return digest
 
 
 def extract(config: ExtractConfig) -> ExtractSummary:

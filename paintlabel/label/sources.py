@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -11,6 +9,7 @@ import pyarrow.parquet as pq
 
 from paintlabel.calibration import parse_calibration
 from paintlabel.errors import CalibrationError, PaintlabelError, SchemaError
+from paintlabel.io.hashing import BackgroundSha256
 from paintlabel.label.capture import RecordingFacts
 from paintlabel.label.paint_file import PaintThresholds
 from schemas.frames import FRAMES_V1
@@ -93,27 +92,7 @@ def _facts(directory: Path, metadata: dict, thresholds: PaintThresholds) -> Reco
     return RecordingFacts(recording, calibration, depth_mode, color_mode, thresholds)
 
 
-class ShardHashes:
-    """SHA-256 of every input shard, computed in a thread while labelling runs (hashlib
-    releases the GIL), for the dataset card's provenance."""
-
-    def __init__(self, sources: list[FrameSource]):
-        self._paths = [shard for source in sources for shard in source.shards]
-        self._digests: dict[Path, str] = {}
-        self._thread = threading.Thread(target=self._run, daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        for path in self._paths:
-            digest = hashlib.sha256()
-            try:
-                with open(path, "rb") as handle:
-                    while chunk := handle.read(8 << 20):
-                        digest.update(chunk)
-            except OSError:
-                continue
-            self._digests[path] = digest.hexdigest()
-
-    def result(self) -> dict[Path, str]:
-        self._thread.join()
-        return self._digests
+def shard_hashes(sources: list[FrameSource]) -> BackgroundSha256:
+    """SHA-256 of every input shard, for the dataset card's provenance, hashed while
+    labelling runs."""
+    return BackgroundSha256([shard for source in sources for shard in source.shards])

@@ -16,7 +16,7 @@ from paintlabel.label.config import LabelConfig
 from paintlabel.label.engine import label_locally
 from paintlabel.label.paint_file import PaintThresholds, load_paint
 from paintlabel.label.rerun_labels import LabelRerun
-from paintlabel.label.sources import FrameSource, ShardHashes, open_sources
+from paintlabel.label.sources import FrameSource, open_sources, shard_hashes
 from paintlabel.label.stats import LabelStats
 from schemas.labels import LABELS_V1, SPLITS
 from schemas.parquet import ShardWriter
@@ -73,7 +73,7 @@ def label(config: LabelConfig) -> LabelSummary:
     out = Path(config.out) if config.out is not None else default_output(frames)
     check_output_dir(out, config.overwrite)
     started = time.perf_counter()
-    hashes = ShardHashes(sources)
+    hashes = shard_hashes(sources)
     stats = LabelStats()
     summary = LabelSummary(out=out, stats=stats)
     with atomic_output_dir(out, config.overwrite) as staging:
@@ -166,7 +166,8 @@ def _info(config: LabelConfig, sources: list[FrameSource], thresholds: PaintThre
             "recording": source.recording,
             "frames": str(source.directory),
             "captures": source.rows,
-            "shards": [{"name": shard.name, "sha256": hashes.get(shard)}
+            "shards": [{"name": shard.name, "sha256": hashes[shard]
+                        if isinstance(hashes.get(shard), str) else None}
                        for shard in source.shards],
             "recording_source": source.metadata.get("source_name"),
             "recording_sha256": source.metadata.get("source_sha256"),
