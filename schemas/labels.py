@@ -10,6 +10,8 @@ frame (8-bit RGB PNG, black where no color was seen), ``mask`` an 8-bit RGB PNG 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pyarrow as pa
 
 from schemas.contract import Contract
@@ -32,3 +34,13 @@ LABELS_V1 = Contract(
 
 # mask channels, in order
 MASK_CLASSES = ("corner", "outer_edge", "inner_edge")
+
+
+def split_shards(dataset: str | Path) -> tuple[dict[str, list[Path]], dict]:
+    """The shards of each split of a labels/1 dataset folder (``DIR/data/SPLIT-*``), and its
+    ``paintlabel`` metadata; SchemaError if the folder is not labels/1."""
+    from schemas.parquet import contract_shards
+
+    shards, metadata = contract_shards(Path(dataset) / "data", LABELS_V1)
+    return {name: [s for s in shards if s.name.startswith(f"{name}-")] for name in SPLITS}, \
+        metadata

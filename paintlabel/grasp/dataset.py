@@ -12,8 +12,8 @@ import pyarrow.parquet as pq
 from paintlabel.errors import PaintlabelError, SchemaError
 from paintlabel.grasp.inputs import Camera, Observation
 from paintlabel.io.png import decode_png
-from schemas.labels import LABELS_V1, SPLITS
-from schemas.parquet import contract_shards
+from schemas.labels import SPLITS
+from schemas.labels import split_shards as labels_split_shards
 
 
 @dataclass
@@ -28,8 +28,8 @@ class LabelledCapture:
 def split_shards(dataset: Path, split: str) -> tuple[list[Path], dict]:
     if split not in SPLITS:
         raise PaintlabelError(f"--split must be one of {', '.join(SPLITS)} (got {split!r})")
-    shards, metadata = contract_shards(Path(dataset) / "data", LABELS_V1)
-    chosen = [shard for shard in shards if shard.name.startswith(f"{split}-")]
+    splits, metadata = labels_split_shards(dataset)
+    chosen = splits[split]
     if not chosen:
         raise SchemaError(f"no {split} shards in the dataset", dataset)
     return chosen, metadata

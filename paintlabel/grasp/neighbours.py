@@ -30,7 +30,6 @@ import numpy as np
 SEARCH_RADIUS = 48  # offsets looked up directly; farther answers use the brute-force path
 _WALK_BLOCK = 20  # offsets in the first step after the first k
 _WALK_GROWTH_NUM, _WALK_GROWTH_DEN = 5, 4  # each step grows by this ratio (tuned)
-_WALK_MAX = 1 << 20
 
 
 @lru_cache(maxsize=2)
@@ -198,7 +197,7 @@ def knn_sums(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, shape: tupl
         counts[active] += np.minimum(hits, need)
         active = active[counts[active] < k]
         position += size
-        size = min(size * _WALK_GROWTH_NUM // _WALK_GROWTH_DEN, _WALK_MAX)
+        size = size * _WALK_GROWTH_NUM // _WALK_GROWTH_DEN
     if active.size:  # neighbours beyond the search radius: brute force, same tie rule
         order_key = rows * shape[1] + cols  # row-major index, the tie-breaker
         for i in active:

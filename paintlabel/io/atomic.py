@@ -54,16 +54,32 @@ def atomic_output_dir(out: str | Path, overwrite: bool = False) -> Iterator[Path
         raise
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write a file under a temporary name in its folder and rename it into place."""
+@contextlib.contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """A temporary name beside ``path`` for a writer to fill; renamed to ``path`` when the
+    block completes, removed if it fails."""
     path = Path(path)
     if path.is_dir():
         raise PaintlabelError("output path is a folder", path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-        with os.fdopen(handle, "wb") as out:
-            out.write(data)
-        os.replace(temporary, path)
+        os.close(handle)
     except OSError as exc:
         raise PaintlabelError(f"cannot write the file ({exc.strerror})", path) from None
+    try:
+        yield Path(temporary)
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write a file under a temporary name in its folder and rename it into place."""
+    with atomic_path(path) as temporary:
+        try:
+            temporary.write_bytes(data)
+        except OSError as exc:
+            raise PaintlabelError(f"cannot write the file ({exc.strerror})", path) from None

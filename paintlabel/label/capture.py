@@ -54,6 +54,14 @@ class LabeledCapture:
     images: dict[str, np.ndarray] = field(default_factory=dict)
 
 
+def labels_row(recording: str, capture_index: int, timestamp_us: int, depth: bytes,
+               color: bytes, mask: bytes) -> dict:
+    """A labels/1 row from its encoded images."""
+    return {"recording": recording, "capture_index": capture_index,
+            "timestamp_us": timestamp_us, "depth": {"bytes": depth, "path": None},
+            "color": {"bytes": color, "path": None}, "mask": {"bytes": mask, "path": None}}
+
+
 @lru_cache(maxsize=8)
 def recording_calibration(facts: RecordingFacts) -> DeviceCalibration:
     return parse_calibration(facts.calibration, facts.depth_mode, facts.color_mode,
@@ -92,14 +100,9 @@ def label_capture(frame: dict, facts: RecordingFacts, keep_images: bool = False
     mask = paint_mask(registered, facts.thresholds, valid)
     color_png = encode_png(registered)
     mask_png = encode_png(mask)  # channel 0 (corner) is PNG's red
-    result.row = {
-        "recording": facts.recording,
-        "capture_index": frame["capture_index"],
-        "timestamp_us": timestamp,
-        "depth": {"bytes": depth_cell["bytes"], "path": None},  # passed through unchanged
-        "color": {"bytes": color_png, "path": None},
-        "mask": {"bytes": mask_png, "path": None},
-    }
+    # depth passed through unchanged
+    result.row = labels_row(facts.recording, frame["capture_index"], timestamp,
+                            depth_cell["bytes"], color_png, mask_png)
     result.positives = tuple(cv2.countNonZero(mask[:, :, c]) for c in range(3))
     result.labelled_px = cv2.countNonZero(valid.view(np.uint8))
     result.nbytes = len(depth_cell["bytes"]) + len(color_png) + len(mask_png)

@@ -13,7 +13,7 @@ import warnings
 from collections.abc import Iterator
 
 from paintlabel.errors import PaintlabelError
-from paintlabel.label.capture import LabeledCapture
+from paintlabel.label.capture import LabeledCapture, labels_row
 from paintlabel.label.engine import split_and_label
 from paintlabel.label.sources import FRAME_COLUMNS, FrameSource
 from paintlabel.label.splits import SplitRule
@@ -74,8 +74,6 @@ def _result(out: dict) -> LabeledCapture:
                             skipped=out["skipped"], positives=tuple(out["positives"]),
                             labelled_px=int(out["labelled_px"]), nbytes=int(out["nbytes"]))
     if out["mask"] is not None:
-        result.row = {"recording": result.recording, "capture_index": result.capture_index,
-                      "timestamp_us": result.timestamp_us,
-                      **{column: {"bytes": bytes(out[column]), "path": None}
-                         for column in ("depth", "color", "mask")}}
+        result.row = labels_row(result.recording, result.capture_index, result.timestamp_us,
+                                *(bytes(out[column]) for column in ("depth", "color", "mask")))
     return result

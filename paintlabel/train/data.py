@@ -24,18 +24,9 @@ from paintlabel.errors import PaintlabelError
 from paintlabel.io.png import decode_png
 from paintlabel.train.config import Preprocess
 from paintlabel.train.preprocess import prepare_depth, prepare_mask
-from schemas.labels import LABELS_V1
-from schemas.parquet import contract_shards
 
 COLUMNS = ["recording", "capture_index", "depth", "mask"]
 
-
-def dataset_splits(directory: Path) -> tuple[dict[str, list[Path]], dict]:
-    """The shards of each split of a labels/1 folder, and its metadata."""
-    shards, metadata = contract_shards(Path(directory) / "data", LABELS_V1)
-    splits = {name: [s for s in shards if s.name.startswith(f"{name}-")]
-              for name in ("train", "validation", "test")}
-    return splits, metadata
 
 
 class Augment:

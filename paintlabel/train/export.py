@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import torch
 
 from paintlabel.errors import PaintlabelError
+from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.train.config import from_dict
 from paintlabel.train.preprocess import input_shape
 from paintlabel.train.unet import build_model
@@ -44,12 +44,11 @@ def export_onnx(run: Path) -> Path:
     shape = model.input_shape
     example = torch.zeros(1, 1, *shape)
     target = Path(run) / "model.onnx"
-    temporary = target.with_name(".model.onnx.partial")
-    torch.onnx.export(model, (example,), temporary, input_names=["depth"],
-                      output_names=["logits"], opset_version=17, dynamo=False,
-                      dynamic_axes={"depth": {0: "batch"}, "logits": {0: "batch"}})
-    os.replace(temporary, target)
-    meta = Path(run) / "onnx.json"
-    meta.write_text(json.dumps({"input": "depth", "shape": [1, 1, *shape], "output": "logits",
-                                "preprocess": config.to_dict()["preprocess"]}, indent=2) + "\n")
+    with atomic_path(target) as temporary:
+        torch.onnx.export(model, (example,), temporary, input_names=["depth"],
+                          output_names=["logits"], opset_version=17, dynamo=False,
+                          dynamic_axes={"depth": {0: "batch"}, "logits": {0: "batch"}})
+    atomic_write_bytes(Path(run) / "onnx.json", (json.dumps(
+        {"input": "depth", "shape": [1, 1, *shape], "output": "logits",
+         "preprocess": config.to_dict()["preprocess"]}, indent=2) + "\n").encode())
     return target

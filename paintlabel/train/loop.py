@@ -10,7 +10,6 @@ the run is scored on validation and test with them and exported to ONNX.
 from __future__ import annotations
 
 import json
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,11 +22,13 @@ from tqdm import tqdm
 
 from paintlabel import __version__
 from paintlabel.errors import PaintlabelError
+from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.train import distributed
 from paintlabel.train.config import TrainConfig, from_dict
-from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset, dataset_splits
+from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
 from paintlabel.train.evaluate import class_loss, evaluate, target_window
 from paintlabel.train.unet import build_model
+from schemas.labels import split_shards
 
 RUN_FORMAT = 1  # run folders of another format are refused by --resume and predict
 
@@ -53,31 +54,27 @@ class TrainSummary:
 
 
 def _atomic_save(obj, path: Path) -> None:
-    temporary = path.with_name(f".{path.name}.partial")
-    torch.save(obj, temporary)
-    os.replace(temporary, path)
+    with atomic_path(path) as temporary:
+        torch.save(obj, temporary)
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    temporary = path.with_name(f".{path.name}.partial")
-    temporary.write_text(text)
-    os.replace(temporary, path)
+    atomic_write_bytes(path, text.encode())
 
 
 def _loaders(config: TrainConfig, splits, state):
     pre = config.preprocess
     augment = Augment(config.flip_probability, config.rotate_probability,
                       config.rotate_degrees) if config.augment else None
-    train_set = LabelsDataset(splits["train"], pre, augment, config.seed)
-    sampler = GroupShuffle(train_set, config.seed, True, rank=state.rank, world=state.world)
     generator = torch.Generator().manual_seed(config.seed)
 
-    def loader(dataset, batch_sampler_source, shuffle_sampler=None):
-        return DataLoader(dataset, batch_size=config.batch_size,
-                          sampler=shuffle_sampler or batch_sampler_source,
+    def loader(dataset, sampler):
+        return DataLoader(dataset, batch_size=config.batch_size, sampler=sampler,
                           num_workers=config.loader_workers, generator=generator,
                           persistent_workers=False, drop_last=False)
 
+    train_set = LabelsDataset(splits["train"], pre, augment, config.seed)
+    sampler = GroupShuffle(train_set, config.seed, True, rank=state.rank, world=state.world)
     evaluation = {}
     for name in ("validation", "test"):
         dataset = LabelsDataset(splits[name], pre)
@@ -87,7 +84,7 @@ def _loaders(config: TrainConfig, splits, state):
 
 
 def _check_dataset(config: TrainConfig):
-    splits, metadata = dataset_splits(config.dataset)
+    splits, metadata = split_shards(config.dataset)
     for name in ("train", "validation"):
         rows = sum(pq.ParquetFile(shard).metadata.num_rows for shard in splits[name])
         if rows == 0:

@@ -6,10 +6,11 @@ import torch
 
 from paintlabel.errors import PaintlabelError
 from paintlabel.train.config import PRESETS, Preprocess
-from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset, dataset_splits
+from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
 from paintlabel.train.metrics import SegmentationMetrics, match_points
 from paintlabel.train.preprocess import prepare_depth, prepare_mask, to_native
 from paintlabel.train.unet import UNet, build_model
+from schemas.labels import split_shards
 
 
 @pytest.mark.parametrize("height, width", [(243, 255), (64, 80), (37, 50)])
@@ -76,7 +77,7 @@ def test_metrics_on_known_predictions():
 
 
 def test_the_dataset_decodes_on_demand_and_augments_depth_and_mask_alike(tiny_dataset):
-    splits, _ = dataset_splits(tiny_dataset)
+    splits, _ = split_shards(tiny_dataset)
     pre = Preprocess(crop=None, stride=4)
     dataset = LabelsDataset(splits["train"], pre, Augment(1.0, 0.0, 30), seed=1)
     plain = LabelsDataset(splits["train"], pre)
