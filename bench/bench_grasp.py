@@ -93,8 +93,8 @@ def main() -> None:
     from paintlabel.grasp.dataset import camera_of
     from paintlabel.label.capture import RecordingFacts, label_capture
     from paintlabel.label.paint_file import load_paint
-    from schemas.frames import FRAMES_V1
-    from schemas.parquet import contract_shards, iter_rows
+    from schemas.frames import frames_shards
+    from schemas.parquet import iter_rows
 
     frames, truth = simulated_recording(args.work, args.seed, args.seconds)
     chosen = truth_masks(truth, 5000, args.captures)
@@ -132,7 +132,7 @@ def main() -> None:
           f"equally certain one) on {same_pixel}/{len(chosen)} captures")
 
     # every baseline on the same captures (depth and color as the label stage makes them)
-    shards, meta = contract_shards(frames, FRAMES_V1)
+    shards, meta = frames_shards(frames)
     facts = RecordingFacts(meta["recording"], meta["calibration"], meta["depth_mode"],
                            meta["color_mode"], load_paint("sim"))
     camera = camera_of({"recordings": {meta["recording"]: {

@@ -51,10 +51,10 @@ print(json.dumps({"seconds": summary.seconds, "captures": summary.stats.seen,
 def labelled_images(frames: Path, truth_path: Path, thresholds):
     """(mask, color-valid, truth) per capture, through the stage's per-capture function."""
     from paintlabel.label import RecordingFacts, label_capture
-    from schemas.frames import FRAMES_V1
-    from schemas.parquet import contract_shards, iter_rows
+    from schemas.frames import frames_shards
+    from schemas.parquet import iter_rows
 
-    shards, meta = contract_shards(frames, FRAMES_V1)
+    shards, meta = frames_shards(frames)
     facts = RecordingFacts(meta["recording"], meta["calibration"], meta["depth_mode"],
                            meta["color_mode"], thresholds)
     truth = {row["capture_index"]: row["mask"]["bytes"] for row in
@@ -124,10 +124,10 @@ def tune(work: Path, seconds: float) -> None:
         name: dataclasses.replace(getattr(base, name), morphology=()) for name in CLASSES})
     # keep the registered color, not the mask, so each candidate only re-thresholds
     from paintlabel.label import RecordingFacts, label_capture, paint_mask
-    from schemas.frames import FRAMES_V1
-    from schemas.parquet import contract_shards, iter_rows
+    from schemas.frames import frames_shards
+    from schemas.parquet import iter_rows
 
-    shards, meta = contract_shards(frames, FRAMES_V1)
+    shards, meta = frames_shards(frames)
     facts = RecordingFacts(meta["recording"], meta["calibration"], meta["depth_mode"],
                            meta["color_mode"], raw)
     truths = {row["capture_index"]: row["mask"]["bytes"] for row in

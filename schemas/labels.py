@@ -6,6 +6,11 @@ pixel frame at native resolution: ``depth`` is the recording's 16-bit PNG (milli
 0 = invalid) passed through unchanged, ``color`` the color image resampled into the depth
 frame (8-bit RGB PNG, black where no color was seen), ``mask`` an 8-bit RGB PNG with channel
 0 = corner, 1 = outer edge, 2 = inner edge, 255 = on.
+
+The ``paintlabel`` schema metadata holds, per recording (``recordings``: name -> facts), the
+raw ``calibration``, ``depth_mode``, ``color_mode``, ``fps`` and — only where the recording
+knows it (a simulated one does) — ``camera_pose``: the depth camera's pose in the world,
+4 x 4 camera -> world, row-major, metres, OpenCV camera axes. Absent means unknown.
 """
 
 from __future__ import annotations

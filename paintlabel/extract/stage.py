@@ -1,4 +1,4 @@
-"""The extract stage: read captures in the SDK's order, encode them, write ``frames/1``."""
+"""The extract stage: read captures in the SDK's order, encode them, write ``frames/2``."""
 
 from __future__ import annotations
 
@@ -20,7 +20,14 @@ from paintlabel.extract.encode import EncodedCapture, RawCapture, TrackFormat, e
 from paintlabel.io.atomic import atomic_output_dir, check_output_dir
 from paintlabel.io.hashing import BackgroundSha256
 from paintlabel.k4a.recording import CaptureRef, K4ARecording, RecordingInfo, open_recording
-from schemas.frames import FRAMES_V1, FrameMetadata
+from schemas.frames import (
+    CAMERA_POSE_TAG,
+    FRAMES,
+    PAINT_TAG,
+    RECORDING_JSON,
+    FrameMetadata,
+    parse_camera_pose,
+)
 from schemas.parquet import ShardWriter
 
 
@@ -74,22 +81,24 @@ def extract(config: ExtractConfig) -> ExtractSummary:
         summary = ExtractSummary(out=out, recording=name,
                                  missing=dict.fromkeys(keys, 0), corrupt=dict.fromkeys(keys, 0))
         summary.warnings.extend(f"{config.recording}: {w}" for w in recording.info.warnings)
-        metadata = _metadata(recording, config, name, source_hash)
+        metadata = _metadata(recording, config, name, source_hash, summary)
         with atomic_output_dir(out, config.overwrite) as staging:
             writer = ShardWriter(
-                staging, "frames", lambda: FRAMES_V1.schema(metadata().to_dict()),
+                staging, "frames", lambda: FRAMES.schema(metadata().to_dict()),
                 max_shard_bytes=config.max_shard_bytes, row_group_rows=config.row_group_rows,
                 statistics_columns=["recording", "capture_index", "color_timestamp_us",
                                     "depth_timestamp_us"])
             _run(recording, config, keys, name, writer, summary)
             summary.shards = [out / path.name for path in writer.close()]
-            document = {**metadata().to_dict(), "schema": FRAMES_V1.id,
+            document = {**metadata().to_dict(), "schema": FRAMES.id,
                         "captures": summary.captures_written,
                         "captures_in_recording": summary.captures_seen,
                         "missing": summary.missing, "corrupt": summary.corrupt,
                         "bytes_lost": summary.bytes_lost,
                         "shards": [path.name for path in summary.shards]}
-            (staging / "recording.json").write_text(json.dumps(document, indent=2) + "\n")
+            # in a dot folder: readers of the folder's Parquet (pyarrow, datasets) skip it
+            (staging / RECORDING_JSON).parent.mkdir()
+            (staging / RECORDING_JSON).write_text(json.dumps(document, indent=2) + "\n")
     summary.seconds = time.perf_counter() - started
     return summary
 
@@ -119,9 +128,10 @@ def _selected_tracks(recording: K4ARecording, config: ExtractConfig) -> list[str
 
 
 def _metadata(recording: K4ARecording, config: ExtractConfig, name: str,
-              source_hash: _FileHash):
+              source_hash: _FileHash, summary: ExtractSummary):
     info = recording.info
     cached: list[FrameMetadata] = []
+    paint, camera_pose = _carried(info, summary, config.recording)
 
     def build() -> FrameMetadata:
         if not cached:
@@ -134,10 +144,25 @@ def _metadata(recording: K4ARecording, config: ExtractConfig, name: str,
                 paintlabel_version=__version__, tags=info.file_tags,
                 track_tags=info.track_tags, attachment_tags=info.attachment_tags,
                 extract={"every": config.every, "start_s": config.start_s,
-                         "end_s": config.end_s, "ir": config.ir}))
+                         "end_s": config.end_s, "ir": config.ir},
+                paint=paint, camera_pose=camera_pose))
         return cached[0]
 
     return build
+
+
+def _carried(info: RecordingInfo, summary: ExtractSummary, path) -> tuple[str | None, list | None]:
+    """What a recording carries for the later stages in its file-level tags: the paint file
+    that labels it and the depth camera's pose in the world. A malformed pose is left out with
+    a warning (the frames are still good); the paint text is checked when it is used."""
+    paint = info.file_tags.get(PAINT_TAG) or None
+    try:
+        pose = parse_camera_pose(info.file_tags.get(CAMERA_POSE_TAG))
+    except ValueError as exc:
+        summary.warnings.append(f"{path}: tag {CAMERA_POSE_TAG} is unusable ({exc}): the "
+                                "camera pose is left out")
+        pose = None
+    return paint, pose
 
 
 def _selected_captures(recording: K4ARecording, config: ExtractConfig,

@@ -41,7 +41,8 @@ def split_size(dataset: Path, split: str) -> int:
 
 
 def camera_of(metadata: dict, recording: str) -> Camera | None:
-    """The depth camera of a recording from the dataset's metadata (exact lens rays)."""
+    """The depth camera of a recording from the dataset's metadata (exact lens rays), posed in
+    the world when the metadata knows its ``camera_pose`` (then grasps get world poses)."""
     from paintlabel.calibration import parse_calibration, pixel_rays
 
     facts = metadata.get("recordings", {}).get(recording)
@@ -53,7 +54,9 @@ def camera_of(metadata: dict, recording: str) -> Camera | None:
     K = np.array([[intrinsics.fx, 0, intrinsics.cx], [0, intrinsics.fy, intrinsics.cy],
                   [0, 0, 1]])
     x, y, _ = pixel_rays(intrinsics)
-    return Camera(K=K, ray_table=(x, y))
+    pose = facts.get("camera_pose")
+    return Camera(K=K, ray_table=(x, y),
+                  camera_to_world=None if pose is None else np.asarray(pose, np.float64))
 
 
 def read_capture(dataset: Path, split: str, index: int) -> LabelledCapture:

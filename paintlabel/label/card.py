@@ -60,7 +60,7 @@ def write_card(directory: Path, name: str, info: dict) -> None:
         "| column | content |",
         "|---|---|",
         "| `recording` | recording id |",
-        "| `capture_index` | capture number within the recording (frames/1) |",
+        "| `capture_index` | capture number within the recording (as in its frames) |",
         "| `timestamp_us` | device timestamp of the depth image, µs |",
         "| `depth` | 16-bit PNG, millimetres, 0 = no return (the recording's own bytes) |",
         "| `color` | 8-bit RGB PNG: the color image resampled into the depth frame, black "
@@ -92,8 +92,9 @@ def write_card(directory: Path, name: str, info: dict) -> None:
         "## Thresholds",
         "",
         f"Paint thresholds `{info['paint']['source']}` (OpenCV HSV, hue 0–180), verbatim in "
-        "`meta/info.json` with the calibration of every recording and the SHA-256 of every "
-        "source shard.",
+        "`meta/info.json` with the calibration of every recording, its depth camera's pose in "
+        "the world where known (`camera_pose`, 4 x 4 camera to world, metres) and the SHA-256 "
+        "of every source shard.",
         "",
         "## Loading",
         "",

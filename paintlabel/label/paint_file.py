@@ -2,6 +2,9 @@
 
 Two files ship with the package: ``authors`` (``paint_authors.toml``, the default: the
 authors' values) and ``sim`` (``paint_sim.toml``, tuned for ``paintlabel simulate``). A
+recording may carry its own file (``paintlabel simulate`` stores ``paint_sim.toml`` in the
+recordings it paints; extract keeps it in the frames' ``paint`` metadata): with no paint file
+given, ``paintlabel label`` uses that, else ``authors`` (:func:`recording_paint`). A
 file is checked completely before any frame is touched: an unknown key, a range outside
 OpenCV's HSV cube or with low > high, or an unknown morphology step is one clear error that
 names the file and the key.
@@ -73,6 +76,16 @@ def load_paint(spec: str | Path | None = None) -> PaintThresholds:
         reason = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
         raise PaintlabelError(f"cannot read the paint file ({reason})", path) from None
     return parse_paint(text, str(path))
+
+
+RECORDING_PAINT = "the recording's own"
+
+
+def recording_paint(text: str) -> PaintThresholds:
+    """Thresholds from the paint file a recording carries. Their ``source`` says so, and
+    names the built-in file it is a verbatim copy of: ``the recording's own (sim)``."""
+    name = next((name for name in BUILTIN_PAINTS if builtin_paint_text(name) == text), None)
+    return parse_paint(text, RECORDING_PAINT if name is None else f"{RECORDING_PAINT} ({name})")
 
 
 def parse_paint(text: str, source: str) -> PaintThresholds:

@@ -1,4 +1,5 @@
-"""The label stage's inputs: ``frames/1`` folders, checked before any frame is labelled."""
+"""The label stage's inputs: ``frames/2`` (or older ``frames/1``) folders, checked before any
+frame is labelled, and the paint thresholds they are labelled with."""
 
 from __future__ import annotations
 
@@ -11,11 +12,10 @@ from paintlabel.calibration import parse_calibration
 from paintlabel.errors import CalibrationError, PaintlabelError, SchemaError
 from paintlabel.io.hashing import BackgroundSha256
 from paintlabel.label.capture import RecordingFacts
-from paintlabel.label.paint_file import PaintThresholds
-from schemas.frames import FRAMES_V1
-from schemas.parquet import contract_shards
+from paintlabel.label.paint_file import PaintThresholds, load_paint, recording_paint
+from schemas.frames import frames_shards
 
-# what labelling reads of a frames/1 row (IR is never needed)
+# what labelling reads of a frames row (IR is never needed)
 FRAME_COLUMNS = ["recording", "capture_index", "depth_timestamp_us", "color", "depth"]
 
 
@@ -23,7 +23,7 @@ FRAME_COLUMNS = ["recording", "capture_index", "depth_timestamp_us", "color", "d
 class FrameSource:
     directory: Path
     shards: list[Path]
-    metadata: dict  # the frames/1 'paintlabel' metadata
+    metadata: dict  # the frames 'paintlabel' metadata (frames/1: paint, camera_pose None)
     facts: RecordingFacts
     rows: int
 
@@ -36,9 +36,14 @@ class FrameSource:
         """Device time of the recording's start: split blocks count from here."""
         return int(self.metadata.get("start_offset_ns") or 0) // 1000
 
+    @property
+    def camera_pose(self) -> list[list[float]] | None:
+        """The depth camera's pose in the world (4 x 4 camera -> world, metres), if known."""
+        return self.metadata.get("camera_pose")
+
 
 def expand_inputs(paths: list[Path]) -> list[Path]:
-    """Each path is a frames/1 folder, or a folder of them (``<workspace>/frames``)."""
+    """Each path is a frames folder, or a folder of them (``<workspace>/frames``)."""
     folders: list[Path] = []
     for path in paths:
         path = Path(path)
@@ -52,34 +57,71 @@ def expand_inputs(paths: list[Path]) -> list[Path]:
     return folders
 
 
-def open_sources(paths: list[Path], thresholds: PaintThresholds) -> list[FrameSource]:
+def open_sources(paths: list[Path], thresholds: PaintThresholds | None = None
+                 ) -> list[FrameSource]:
+    """The frames folders, checked; labelled with ``thresholds``, or with None, with
+    :func:`choose_paint`'s choice (every source's ``facts.thresholds`` is the one used)."""
     if not paths:
         raise PaintlabelError("no frames folder given")
-    sources: list[FrameSource] = []
+    opened: list[tuple[Path, list[Path], dict]] = []
     seen: dict[str, Path] = {}
     for directory in expand_inputs(paths):
-        shards, metadata = contract_shards(directory, FRAMES_V1)
-        facts = _facts(directory, metadata, thresholds)
-        if facts.recording in seen:
+        shards, metadata = frames_shards(directory)
+        recording = _recording(directory, metadata)
+        if recording in seen:
             raise PaintlabelError(
-                f"recording {facts.recording!r} is also in {seen[facts.recording]} (give each "
+                f"recording {recording!r} is also in {seen[recording]} (give each "
                 "recording once; rename with extract --name)", directory)
-        seen[facts.recording] = directory
+        seen[recording] = directory
+        opened.append((directory, shards, metadata))
+    if thresholds is None:
+        thresholds = choose_paint([(directory, metadata) for directory, _, metadata in opened])
+    sources: list[FrameSource] = []
+    for directory, shards, metadata in opened:
+        facts = _facts(directory, metadata, thresholds)
         rows = sum(pq.ParquetFile(shard).metadata.num_rows for shard in shards)
         sources.append(FrameSource(directory, shards, metadata, facts, rows))
     return sources
 
 
-def _facts(directory: Path, metadata: dict, thresholds: PaintThresholds) -> RecordingFacts:
+def choose_paint(recordings: list[tuple[Path, dict]]) -> PaintThresholds:
+    """The thresholds when no paint file is given: the recordings' own when every one carries
+    the same (a simulated recording carries the file tuned for the simulator), the authors'
+    when none carries one; PaintlabelError when they disagree."""
+    carried = {directory: metadata.get("paint") or None for directory, metadata in recordings}
+    texts = set(carried.values())
+    if texts == {None}:
+        return load_paint(None)
+    if len(texts) > 1:
+        with_paint = sum(text is not None for text in carried.values())
+        raise PaintlabelError(
+            f"the recordings do not carry the same paint file ({with_paint} of {len(carried)} "
+            f"carry one, {len(texts - {None})} different): label them separately or give "
+            "--paint")
+    text = texts.pop()
+    directory = next(iter(carried))
+    try:
+        return recording_paint(text)
+    except PaintlabelError as exc:
+        raise PaintlabelError(f"the recording's own paint file is unusable ({exc}); give "
+                              "--paint", directory) from None
+
+
+def _recording(directory: Path, metadata: dict) -> str:
     recording = metadata.get("recording")
+    if not isinstance(recording, str) or not recording:
+        raise SchemaError(f"{metadata.get('schema')} metadata has no recording name", directory)
+    return recording
+
+
+def _facts(directory: Path, metadata: dict, thresholds: PaintThresholds) -> RecordingFacts:
+    recording = _recording(directory, metadata)
     calibration = metadata.get("calibration")
     depth_mode = metadata.get("depth_mode")
     color_mode = metadata.get("color_mode")
-    if not isinstance(recording, str) or not recording:
-        raise SchemaError("frames/1 metadata has no recording name", directory)
     if not calibration:
-        raise SchemaError("frames/1 metadata has no calibration: cannot register color to "
-                          "depth", directory)
+        raise SchemaError(f"{metadata.get('schema')} metadata has no calibration: cannot "
+                          "register color to depth", directory)
     if not depth_mode or depth_mode in ("OFF", "PASSIVE_IR"):
         raise SchemaError(f"recording has no depth (depth mode {depth_mode})", directory)
     if not color_mode or color_mode == "OFF":

@@ -1,4 +1,5 @@
-"""The label stage: ``frames/1`` folders -> a ``labels/1`` dataset (shared/DESIGN.md §2.2)."""
+"""The label stage: ``frames/2`` (or ``frames/1``) folders -> a ``labels/1`` dataset
+(shared/DESIGN.md §2.2)."""
 
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ class LabelSummary:
     seconds: float = 0.0
     warnings: list[str] = field(default_factory=list)
     preview_lines: list[str] | None = None  # --preview: counts.csv, for the terminal
+    paint: str | None = None  # where the thresholds came from (PaintThresholds.source)
 
     def line(self) -> str:
         if self.preview_lines is not None:
@@ -41,7 +43,8 @@ class LabelSummary:
         skipped = ", ".join(f"{n} {reason}" for reason, n in sorted(self.stats.skipped.items()))
         return (f"labelled {self.stats.written} captures to {self.out}: train {rows['train']}, "
                 f"validation {rows['validation']}, test {rows['test']} "
-                f"({skipped or 'none skipped'}) in {self.seconds:.1f} s ({rate:.0f} captures/s)")
+                f"({skipped or 'none skipped'}) in {self.seconds:.1f} s ({rate:.0f} captures/s)"
+                + (f"; paint: {self.paint}" if self.paint else ""))
 
 
 def default_output(frames: list[Path]) -> Path:
@@ -64,8 +67,10 @@ def label(config: LabelConfig) -> LabelSummary:
     """Run the stage; raises PaintlabelError (one line) for bad input or output."""
     config.validate()
     frames = config.frames or [DEFAULT_FRAMES]
-    thresholds = load_paint(config.paint)
+    # no paint file given: the one the recordings carry, else the authors' (choose_paint)
+    thresholds = None if config.paint is None else load_paint(config.paint)
     sources = open_sources(frames, thresholds)
+    thresholds = sources[0].facts.thresholds
     if config.preview:
         from paintlabel.label.preview import write_preview
 
@@ -75,7 +80,7 @@ def label(config: LabelConfig) -> LabelSummary:
     started = time.perf_counter()
     hashes = shard_hashes(sources)
     stats = LabelStats()
-    summary = LabelSummary(out=out, stats=stats)
+    summary = LabelSummary(out=out, stats=stats, paint=thresholds.source)
     with atomic_output_dir(out, config.overwrite) as staging:
         data = staging / "data"
         data.mkdir()
@@ -136,13 +141,18 @@ def _schema_metadata(sources: list[FrameSource], thresholds: PaintThresholds,
     calibration (to turn pixels into metres and grasps) and how the labels were made."""
     return {
         "paintlabel_version": __version__,
-        "recordings": {source.recording: {
-            "calibration": source.facts.calibration, "depth_mode": source.facts.depth_mode,
-            "color_mode": source.facts.color_mode, "fps": source.metadata.get("fps")}
-            for source in sources},
+        "recordings": {source.recording: _recording_facts(source) for source in sources},
         "paint": thresholds.source,
         "split_rule": config.split.describe(),
     }
+
+
+def _recording_facts(source: FrameSource) -> dict:
+    facts = {"calibration": source.facts.calibration, "depth_mode": source.facts.depth_mode,
+             "color_mode": source.facts.color_mode, "fps": source.metadata.get("fps")}
+    if source.camera_pose is not None:  # absent: unknown (a real recording)
+        facts["camera_pose"] = source.camera_pose
+    return facts
 
 
 def _info(config: LabelConfig, sources: list[FrameSource], thresholds: PaintThresholds,
@@ -175,6 +185,7 @@ def _info(config: LabelConfig, sources: list[FrameSource], thresholds: PaintThre
             "color_mode": source.facts.color_mode,
             "fps": source.metadata.get("fps"),
             "calibration": source.facts.calibration,
+            "camera_pose": source.camera_pose,
         } for source in sources],
     }
 

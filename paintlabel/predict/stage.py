@@ -1,6 +1,6 @@
 """``paintlabel predict RUN INPUT --out DIR``: the segmenter on new depth, and its grasps.
 
-INPUT is a ``frames/1`` folder, a ``labels/1`` dataset, an Azure Kinect recording (.mkv) or
+INPUT is a ``frames/2`` folder, a ``labels/1`` dataset, an Azure Kinect recording (.mkv) or
 one 16-bit depth PNG. Per capture DIR gets ``NAME.corner.png``, ``NAME.outer_edge.png``,
 ``NAME.inner_edge.png`` (8-bit probabilities in the full depth frame, 0 outside the
 network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice on those maps) and
@@ -52,14 +52,14 @@ def depth_images(source: Path) -> Iterator[tuple[str, np.ndarray]]:
     if source.is_file():
         yield from _recording_depth(source)
         return
-    from schemas.frames import FRAMES_V1
+    from schemas.frames import frames_shards
     from schemas.labels import LABELS_V1
     from schemas.parquet import contract_shards, iter_rows
 
     if (source / "data").is_dir():
         shards, _ = contract_shards(source / "data", LABELS_V1)
     else:
-        shards, _ = contract_shards(source, FRAMES_V1)
+        shards, _ = frames_shards(source)
     for row in iter_rows(shards, ["recording", "capture_index", "depth"], batch_rows=16):
         if row["depth"] is None:
             continue

@@ -1,8 +1,15 @@
 """The simulate stage: the recording's segments simulated and rendered here or in worker
-processes, written in order through paintlabel's Matroska writer, ground truth beside it."""
+processes, written in order through paintlabel's Matroska writer, ground truth beside it.
+
+Besides k4arecorder's tags the recording carries, as file-level tags, what the later stages
+cannot know of a simulated take: ``PAINTLABEL_PAINT_TOML``, the paint-threshold file that
+labels it (the text of ``paint_sim.toml``; only when the cloth is painted), and
+``PAINTLABEL_DEPTH_CAMERA_POSE``, the depth camera's pose in the world (JSON 4 x 4
+camera -> world, row-major, metres; world z up, table top at z = 0)."""
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
 import time
@@ -28,6 +35,7 @@ from paintlabel.simulate.capture import (
     simulate_segment,
 )
 from paintlabel.simulate.config import SimulateConfig
+from schemas.frames import CAMERA_POSE_TAG, PAINT_TAG
 from schemas.truth import TRUTH_V1
 
 START_US = 200_000  # first device timestamp, like a real recording's start offset
@@ -120,9 +128,27 @@ def _layout(config: SimulateConfig, scene) -> RecordingLayout:
     return RecordingLayout(
         color_format="MJPG", color_resolution="720P", depth_mode="NFOV_UNBINNED",
         ir=config.ir, fps=config.fps, calibration=rig.calibration_json(),
-        device_serial=rig.serial, uid_seed=config.seed,
-        extra_tags={"PAINTLABEL_SIMULATED": f"paintlabel-{__version__} seed={config.seed} "
-                                            f"paint={config.paint}"})
+        device_serial=rig.serial, uid_seed=config.seed, extra_tags=_carried_tags(config, scene))
+
+
+def _carried_tags(config: SimulateConfig, scene) -> dict[str, str]:
+    from paintlabel.label.paint_file import builtin_paint_text
+
+    tags = {"PAINTLABEL_SIMULATED": f"paintlabel-{__version__} seed={config.seed} "
+                                    f"paint={config.paint}",
+            CAMERA_POSE_TAG: json.dumps(depth_camera_pose(scene.config.rig).tolist())}
+    if scene.config.paint is not None:
+        tags[PAINT_TAG] = builtin_paint_text("sim")
+    return tags
+
+
+def depth_camera_pose(rig) -> np.ndarray:
+    """The rig's depth camera, camera -> world (4 x 4, metres, OpenCV camera axes)."""
+    rotation, position = rig.depth_pose()
+    pose = np.eye(4)
+    pose[:3, :3] = rotation
+    pose[:3, 3] = position
+    return pose
 
 
 class _Segments:

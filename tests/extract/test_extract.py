@@ -10,7 +10,7 @@ import pytest
 from paintlabel.extract import ExtractConfig, extract
 from paintlabel.k4a import color_formats
 from paintlabel.k4a.recording import open_recording
-from schemas import FRAMES_V1
+from schemas import FRAMES_V2
 from tests.extract.helpers import run_cli
 
 
@@ -31,7 +31,7 @@ def test_frames_match_the_recording(make_recording, tmp_path):
     summary = run(path, tmp_path / "frames")
     assert summary.captures_written == 5 and summary.missing == {"color": 1, "depth": 0}
     schema = pq.read_schema(summary.shards[0])
-    metadata = FRAMES_V1.validate(schema)
+    metadata = FRAMES_V2.validate(schema)
     assert metadata["depth_mode"] == "NFOV_2X2BINNED" and metadata["fps"] == 30
     rows = rows_of(summary)
     with open_recording(path) as recording:
@@ -49,9 +49,12 @@ def test_frames_match_the_recording(make_recording, tmp_path):
             else:
                 assert row["color"] is None and row["color_timestamp_us"] is None
             assert row["ir"] is None  # IR only with --ir
-    document = json.loads((tmp_path / "frames" / "recording.json").read_text())
-    assert document["captures"] == 5 and document["schema"] == "frames/1"
+    document = json.loads((tmp_path / "frames" / ".meta" / "recording.json").read_text())
+    assert document["captures"] == 5 and document["schema"] == "frames/2"
     assert len(document["source_sha256"]) == 64
+    # a real recording knows neither its paint file nor its camera's pose
+    assert document["paint"] is None and document["camera_pose"] is None
+    assert metadata["paint"] is None and metadata["camera_pose"] is None
 
 
 def test_same_bytes_for_any_worker_count(make_recording, tmp_path):
@@ -104,7 +107,7 @@ def test_default_output_follows_the_workspace_layout(make_recording, tmp_path):
     path.rename(target)
     result = run_cli("extract", target, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert (workspace / "frames" / "take1" / "recording.json").is_file()
+    assert (workspace / "frames" / "take1" / ".meta" / "recording.json").is_file()
     assert "extracted 2 captures" in result.stdout
 
 
@@ -134,3 +137,51 @@ def test_passive_ir_needs_the_ir_flag(make_recording, tmp_path):
     assert result.returncode == 2 and "pass --ir" in result.stderr
     summary = run(path, tmp_path / "g", ir=True)
     assert summary.captures_written == 2 and rows_of(summary)[0]["depth"] is None
+
+
+def test_the_frames_folder_opens_with_the_users_own_tools(make_recording, tmp_path):
+    """frames/2: only shards at the top, the summary in a dot folder that pyarrow's and
+    datasets' discovery skip, so the folder itself is a Parquet dataset."""
+    import pyarrow.dataset as pds
+
+    datasets = pytest.importorskip("datasets")
+    folder = tmp_path / "f"
+    summary = run(make_recording(captures=4), folder, max_shard_bytes=1, row_group_rows=2)
+    assert len(summary.shards) == 2
+    assert sorted(p.name for p in folder.iterdir()) == [".meta", *[s.name for s in
+                                                                   summary.shards]]
+    assert [p.name for p in (folder / ".meta").iterdir()] == ["recording.json"]
+    expected = [row["capture_index"] for row in rows_of(summary)]
+    table = pq.read_table(folder)
+    assert sorted(table["capture_index"].to_pylist()) == expected
+    assert FRAMES_V2.validate(table.schema)["recording"] == "rec"
+    assert sorted(pds.dataset(folder).to_table()["capture_index"].to_pylist()) == expected
+    loaded = datasets.load_dataset("parquet", data_dir=str(folder), split="train",
+                                   cache_dir=str(tmp_path / "hf-cache"))
+    assert sorted(loaded["capture_index"]) == expected
+    assert type(loaded.features["depth"]).__name__ == "Image"
+
+
+def test_paint_and_camera_pose_tags_reach_the_metadata(make_recording, tmp_path):
+    pose = [[1, 0, 0, 0.1], [0, -1, 0, 0.2], [0, 0, -1, 0.7], [0, 0, 0, 1]]
+    paint = "# my paint\n[cleanup]\nkernel = 3\n"
+    path = make_recording(captures=2, extra_tags={"PAINTLABEL_PAINT_TOML": paint,
+                                                  "PAINTLABEL_DEPTH_CAMERA_POSE":
+                                                      json.dumps(pose)})
+    summary = run(path, tmp_path / "f")
+    metadata = FRAMES_V2.validate(pq.read_schema(summary.shards[0]))
+    assert metadata["paint"] == paint and metadata["camera_pose"] == pose
+    assert not summary.warnings
+    document = json.loads((tmp_path / "f" / ".meta" / "recording.json").read_text())
+    assert document["paint"] == paint and document["camera_pose"] == pose
+
+
+@pytest.mark.parametrize("bad", ["not json", "[[1, 0], [0, 1]]",
+                                 json.dumps([[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0],
+                                             [0, 0, 0, 1]])])
+def test_an_unusable_camera_pose_tag_is_left_out_with_a_warning(make_recording, tmp_path, bad):
+    path = make_recording(captures=2, extra_tags={"PAINTLABEL_DEPTH_CAMERA_POSE": bad})
+    summary = run(path, tmp_path / "f")
+    assert FRAMES_V2.validate(pq.read_schema(summary.shards[0]))["camera_pose"] is None
+    assert any("PAINTLABEL_DEPTH_CAMERA_POSE is unusable" in w for w in summary.warnings)
+    assert summary.captures_written == 2

@@ -9,7 +9,7 @@ from paintlabel.extract import ExtractConfig, extract
 
 @pytest.fixture
 def make_frames(make_recording, tmp_path):
-    """``make_frames(name, captures=..., seed=...)`` -> a frames/1 folder (30 fps synthetic
+    """``make_frames(name, captures=..., seed=...)`` -> a frames/2 folder (30 fps synthetic
     painted cloth, NFOV_2X2BINNED depth, MJPG 720p color)."""
 
     def build(name: str = "rec", captures: int = 30, seed: int = 0, **options):

@@ -44,13 +44,13 @@ def assert_nothing_written(out):
     (dict(change_table=lambda t: t.set_column(t.schema.get_field_index("depth"), "depth",
                                               pa.array([b"x"] * t.num_rows))),
      "column 'depth' has type binary"),
-    (dict(change_metadata=lambda m: m.update(schema="frames/2")),
-     "schema version frames/2, this paintlabel reads frames/1"),
-    (dict(change_metadata=lambda m: m.update(schema="truth/1")), "not a frames/1 table"),
+    (dict(change_metadata=lambda m: m.update(schema="frames/3")),
+     "schema version frames/3, this paintlabel reads frames/2"),
+    (dict(change_metadata=lambda m: m.update(schema="truth/1")), "not a frames/2 table"),
     (dict(change_metadata=lambda m: m.update(calibration=None)), "no calibration"),
     (dict(change_metadata=lambda m: m.update(calibration="{}")), "calibration in the frames"),
 ])
-def test_a_folder_that_is_not_frames_v1(make_frames, tmp_path, damage, message):
+def test_a_folder_that_is_not_frames(make_frames, tmp_path, damage, message):
     frames = make_frames("rec", captures=3)
     shard = rewrite(frames, **damage)
     out = tmp_path / "labels"
@@ -66,7 +66,7 @@ def test_other_folders_and_files(tmp_path, make_frames):
     plain.mkdir()
     pq.write_table(pa.table({"x": [1, 2]}), plain / "x.parquet")
     assert_clean_error(label(plain, out), "no 'paintlabel' schema metadata")
-    assert_clean_error(label(tmp_path / "plain" / "x.parquet", out), "not a frames/1 folder")
+    assert_clean_error(label(tmp_path / "plain" / "x.parquet", out), "not a frames/2 folder")
     assert_nothing_written(out)
     frames = make_frames("rec", captures=3)
     assert_clean_error(label(frames, out, "--block-seconds", "0"), "--block-seconds")

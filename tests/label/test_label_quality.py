@@ -1,14 +1,24 @@
 """Labels from a simulated recording agree with the simulator's ground truth."""
 
+import json
+
 import cv2
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
 from paintlabel.extract import ExtractConfig, extract
-from paintlabel.label import RecordingFacts, label_capture, load_paint
-from schemas import FRAMES_V1
-from schemas.parquet import contract_shards, iter_rows
+from paintlabel.label import (
+    LabelConfig,
+    RecordingFacts,
+    SplitRule,
+    label,
+    label_capture,
+    load_paint,
+)
+from paintlabel.label.paint_file import builtin_paint_text
+from schemas import frames_shards
+from schemas.parquet import iter_rows
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +36,7 @@ def simulated(tmp_path_factory):
 
 
 def iou_per_class(frames, truth, paint):
-    shards, meta = contract_shards(frames, FRAMES_V1)
+    shards, meta = frames_shards(frames)
     facts = RecordingFacts(meta["recording"], meta["calibration"], meta["depth_mode"],
                            meta["color_mode"], load_paint(paint))
     inter = np.zeros(3)
@@ -50,3 +60,40 @@ def test_sim_thresholds_match_the_ground_truth(simulated):
     authors = iou_per_class(frames, truth, "authors")
     print("IoU with --paint authors:", authors.round(3))
     assert (authors >= 0.6).all() and (authors < sim).all()
+
+
+def test_a_simulated_recording_is_labelled_with_its_own_paint_file(simulated, tmp_path):
+    """No --paint: the simulator stored paint_sim.toml in the recording, extract kept it, and
+    label uses it — the dataset is exactly what --paint sim makes, with the sim file's IoU."""
+    frames, truth = simulated
+    out = tmp_path / "labels"
+    summary = label(LabelConfig(frames=[frames], out=out, progress=False,
+                                split=SplitRule(block_seconds=0.2, guard_seconds=0.0)))
+    assert "paint: the recording's own (sim)" in summary.line()
+    info = json.loads((out / "meta" / "info.json").read_text())
+    assert info["paint"]["source"] == "the recording's own (sim)"
+    assert info["paint"]["toml"] == builtin_paint_text("sim")
+    shards, meta = frames_shards(frames)
+    sim = RecordingFacts(meta["recording"], meta["calibration"], meta["depth_mode"],
+                         meta["color_mode"], load_paint("sim"))
+    expected = {row["capture_index"]: label_capture(row, sim, keep_images=True)
+                for row in iter_rows(shards)}
+    dataset = pq.read_table(sorted((out / "data").glob("*.parquet"))).to_pylist()
+    assert sorted(row["capture_index"] for row in dataset) == sorted(expected)
+    inter = np.zeros(3)
+    union = np.zeros(3)
+    for row in dataset:
+        assert row["mask"]["bytes"] == expected[row["capture_index"]].row["mask"]["bytes"]
+        mask = cv2.imdecode(np.frombuffer(row["mask"]["bytes"], np.uint8),
+                            cv2.IMREAD_COLOR)[:, :, ::-1] > 0
+        valid = expected[row["capture_index"]].images["valid"]
+        true = cv2.imdecode(np.frombuffer(truth[row["capture_index"]], np.uint8),
+                            cv2.IMREAD_COLOR)[:, :, ::-1] > 0
+        true &= valid[:, :, None]
+        inter += (mask & true).sum((0, 1))
+        union += (mask | true).sum((0, 1))
+    iou = inter / union
+    print("IoU of plain label (the recording's own paint):", iou.round(3))
+    np.testing.assert_allclose(iou, iou_per_class(frames, truth, "sim"))
+    assert (iou >= 0.88).all(), iou
+    assert (iou > iou_per_class(frames, truth, "authors")).all()

@@ -8,6 +8,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from paintlabel.extract import ExtractConfig, extract
+from paintlabel.k4a.recording import open_recording
+from paintlabel.label.paint_file import builtin_paint_text
 from paintlabel.simulate import SimulateConfig, simulate
 from schemas import TRUTH_V1
 from tests.extract.helpers import assert_clean_error, run_cli
@@ -41,6 +43,12 @@ def test_recording_round_trips_through_extract(recording, tmp_path):
     assert metadata["depth_mode"] == "NFOV_UNBINNED" and metadata["color_mode"] == "MJPG_720P"
     assert metadata["fps"] == 5 and metadata["tags"]["PAINTLABEL_SIMULATED"].startswith(
         "paintlabel")
+    # what the simulator knows and a real recording does not: the paint file that labels it
+    # and where the depth camera is (0.7 m above the table top, looking straight down)
+    assert metadata["schema"] == "frames/2"
+    assert metadata["paint"] == builtin_paint_text("sim")
+    assert metadata["camera_pose"] == [[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0],
+                                       [0.0, 0.0, -1.0, 0.7], [0.0, 0.0, 0.0, 1.0]]
     truth = pq.read_table(summary.truth).to_pylist()
     assert [r["capture_index"] for r in rows] == [t["capture_index"] for t in truth]
     for row, true in zip(rows, truth, strict=True):
@@ -83,6 +91,10 @@ def test_same_seed_same_bytes_whatever_the_worker_count(recording, tmp_path):
 
 def test_unpainted_cloth_has_empty_masks(tmp_path):
     summary = run(tmp_path / "plain.mkv", paint="none", seconds=0.4)
+    with open_recording(summary.out) as recording:
+        tags = recording.info.file_tags
+    assert "PAINTLABEL_PAINT_TOML" not in tags  # nothing to label: no paint file
+    assert json.loads(tags["PAINTLABEL_DEPTH_CAMERA_POSE"])[2] == [0.0, 0.0, -1.0, 0.7]
     for row in pq.read_table(summary.truth).to_pylist():
         mask = cv2.imdecode(np.frombuffer(row["mask"]["bytes"], np.uint8), cv2.IMREAD_UNCHANGED)
         assert not mask.any()
