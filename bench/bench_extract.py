@@ -43,7 +43,7 @@ print(json.dumps({"seconds": summary.seconds, "captures": summary.captures_writt
 
 def make_recording(path: Path, captures: int) -> None:
     from paintlabel.k4a.mkv_writer import RecordingLayout
-    from paintlabel.k4a.synthetic import (
+    from paintlabel.simulate.synthetic import (
         SyntheticSpec,
         default_calibration_text,
         write_synthetic_recording,

@@ -65,7 +65,7 @@ def coverage(vertices: np.ndarray, triangles: np.ndarray, side: float) -> tuple[
 
 
 def drop_statistics(drops: int) -> dict:
-    from sim_robot.episodes import EpisodePlanner, _run
+    from sim_robot.episodes import EpisodePlanner, run_episode
     from sim_robot.scene import ClothScene, SceneConfig
 
     scene = ClothScene(SceneConfig())
@@ -77,7 +77,7 @@ def drop_statistics(drops: int) -> dict:
     for _ in range(drops):
         scene.place_flat(rng.uniform(-0.05, 0.05, 2), float(rng.uniform(0, np.pi)))
         episode = EpisodePlanner(scene, rng).plan("drop")
-        frames, problem = _run(scene, episode, 25, 0, 0, 10_000)
+        frames, problem = run_episode(scene, episode, 25, 0, 0, 10_000)
         if problem is not None:
             continue
         final = frames[-1].vertices

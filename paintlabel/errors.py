@@ -1,22 +1,16 @@
-"""The one exception type that reaches a user as a single line.
+"""The one exception type that reaches a user as a single line, and its kinds.
 
-Every stage raises :class:`PaintlabelError` for bad input (a wrong file, a missing field, an
-unwritable folder). The CLI prints ``paintlabel: error: <message>`` and exits with code 2; no
-traceback. Anything else escaping is a bug and keeps its traceback.
+:class:`PaintlabelError` and :class:`SchemaError` are defined in ``schemas.errors`` (the
+lowest layer, so the contracts need nothing from paintlabel) and re-exported here; this module
+adds the file-format errors. The CLI turns any of them into ``paintlabel: error: <message>``
+and exit code 2.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
+from schemas.errors import PaintlabelError, SchemaError
 
-
-class PaintlabelError(Exception):
-    """A problem with the user's input, stated in one line."""
-
-    def __init__(self, message: str, path: str | Path | None = None):
-        self.path = None if path is None else Path(path)
-        text = f"{self.path}: {message}" if path is not None else message
-        super().__init__(text)
+__all__ = ["CalibrationError", "PaintlabelError", "RecordingError", "SchemaError"]
 
 
 class RecordingError(PaintlabelError):
@@ -25,7 +19,3 @@ class RecordingError(PaintlabelError):
 
 class CalibrationError(PaintlabelError):
     """A calibration.json that cannot be parsed or used."""
-
-
-class SchemaError(PaintlabelError):
-    """Data that does not match a paintlabel contract (wrong or missing column, wrong version)."""

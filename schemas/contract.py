@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pyarrow as pa
 
-from paintlabel.errors import SchemaError
+from schemas.errors import SchemaError
 from schemas.images import hf_feature
 
 PAINTLABEL_KEY = b"paintlabel"

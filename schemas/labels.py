@@ -1,4 +1,4 @@
-"""``labels/1``: the training dataset ``paintlabel label`` writes (shared/DESIGN.md §2.2).
+"""``labels/1``: the training dataset ``paintlabel label`` writes (docs/contracts.md).
 
 A Hugging Face–compatible folder: ``data/{train,validation,test}-NNNNN-of-NNNNN.parquet``,
 a dataset card ``README.md`` and ``meta/info.json``. Every image is in the depth camera's

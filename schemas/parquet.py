@@ -9,8 +9,8 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from paintlabel.errors import SchemaError
 from schemas.contract import Contract
+from schemas.errors import SchemaError
 
 DEFAULT_SHARD_BYTES = 256 << 20
 DEFAULT_ROW_GROUP_ROWS = 100

@@ -1,4 +1,4 @@
-"""The cloth: a MuJoCo flex grid with settings that hold up on MuJoCo 4.x (shared/DESIGN §6)."""
+"""The cloth: a MuJoCo flex grid with settings that hold up on MuJoCo 4.x (docs/simulator.md)."""
 
 from __future__ import annotations
 

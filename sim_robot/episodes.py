@@ -187,7 +187,7 @@ def simulate_frames(scene: ClothScene, n_frames: int, fps: int, seed: int,
         kind = planner.next_kind(first=report.episodes == 0)
         episode = planner.plan(kind)
         saved = scene.get_state()
-        frames, problem = _run(scene, episode, steps_per_frame, report.episodes,
+        frames, problem = run_episode(scene, episode, steps_per_frame, report.episodes,
                                start_index=emitted, limit=n_frames - emitted)
         if problem is not None:
             scene.set_state(saved)
@@ -205,7 +205,7 @@ def simulate_frames(scene: ClothScene, n_frames: int, fps: int, seed: int,
         emitted += len(frames)
 
 
-def _run(scene: ClothScene, episode: Episode, steps_per_frame: int, episode_index: int,
+def run_episode(scene: ClothScene, episode: Episode, steps_per_frame: int, episode_index: int,
          start_index: int, limit: int) -> tuple[list[SimFrame], str | None]:
     """Simulate one episode; its frames, or the reason it went unstable."""
     scene.set_light(episode.light_gain)

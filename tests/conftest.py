@@ -11,15 +11,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared"
-DEVICE_CALIBRATION = SHARED / "fixtures" / "k4a" / "calibration.json"
+DEVICE_CALIBRATION = REPO / "tests" / "fixtures" / "k4a" / "calibration.json"
 
 
 @pytest.fixture
 def device_calibration_text() -> str:
-    """The real device calibration from shared/ (skips cleanly in a clone without it)."""
-    if not DEVICE_CALIBRATION.is_file():
-        pytest.skip("shared/fixtures/k4a/calibration.json is not beside this checkout")
+    """A real Azure Kinect's factory calibration (tests/fixtures/k4a/)."""
     return DEVICE_CALIBRATION.read_text()
 
 
@@ -27,7 +24,7 @@ def device_calibration_text() -> str:
 def make_recording(tmp_path):
     """Build a small synthetic recording: ``make_recording(name, captures=..., **layout)``."""
     from paintlabel.k4a.mkv_writer import RecordingLayout
-    from paintlabel.k4a.synthetic import (
+    from paintlabel.simulate.synthetic import (
         SyntheticSpec,
         default_calibration_text,
         write_synthetic_recording,

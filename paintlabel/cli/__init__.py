@@ -51,10 +51,28 @@ _register()
 
 
 def main() -> None:
-    # standalone mode: typer prints usage errors itself (exit 2); our own errors are caught
-    # here so that bad input is one line, not a traceback
+    # typer runs without its own error printing, so that every error a user can cause — a
+    # usage error (unknown option, a value of the wrong type, a word not in a Literal's
+    # choices) or bad input found by a stage — is the same one line and exit code 2
     try:
-        app()
+        code = app(standalone_mode=False)
     except PaintlabelError as exc:
-        print(f"paintlabel: error: {exc}", file=sys.stderr)
-        sys.exit(2)
+        _fail(str(exc))
+    except typer.Abort:
+        print("paintlabel: aborted", file=sys.stderr)
+        sys.exit(130)
+    except typer.TyperException as exc:  # click's usage errors
+        message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+        _fail(message.replace("Value error, ", "") + _usage_hint(exc))
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def _usage_hint(exc: Exception) -> str:
+    context = getattr(exc, "ctx", None)
+    path = getattr(context, "command_path", None) if context is not None else None
+    return f" (see '{path} --help')" if path else ""
+
+
+def _fail(message: str) -> None:
+    print(f"paintlabel: error: {message}", file=sys.stderr)
+    sys.exit(2)

@@ -3,8 +3,17 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 import typer
+
+from paintlabel.cli.options import CONFIG_OPTION, layered
+from paintlabel.label.config import LabelConfig
+
+_DEFAULT = LabelConfig()
+# the split rule's options are settings of the nested [split] table
+_NESTED = {"block_seconds": "split.block_seconds", "guard_seconds": "split.guard_seconds",
+           "seed": "split.seed"}
 
 
 def register(app: typer.Typer) -> None:
@@ -12,35 +21,44 @@ def register(app: typer.Typer) -> None:
 
 
 def label_command(
+    ctx: typer.Context,
     frames: list[Path] | None = typer.Argument(
-        None, help="frames/1 folders from `paintlabel extract`, or a folder of them "
+        None, help="frames folders from `paintlabel extract`, or a folder of them "
                    "(default: datasets/sim/frames)."),
     out: Path | None = typer.Option(
-        None, "--out", "-o", help="Dataset folder to write (default: <workspace>/labels)."),
-    paint: str = typer.Option(
-        "authors", help="Paint thresholds: 'authors' (the paper's), 'sim' (tuned for "
-                        "`paintlabel simulate`) or a TOML file."),
-    block_seconds: float = typer.Option(5.0, help="Length of the time blocks dealt 4:1:1 to "
-                                                  "train / validation / test."),
-    guard_seconds: float = typer.Option(0.5, help="Gap left out around each border between "
-                                                  "blocks of different splits."),
-    seed: int = typer.Option(0, help="Seed of the block deal: same seed, same bytes."),
-    workers: int = typer.Option(1, help="Processes labelling captures (output identical)."),
-    engine: str = typer.Option("local", help="'local' or 'ray' (a Ray Data pipeline; "
-                                             "pip install 'paintlabel[ray]')."),
-    preview: int = typer.Option(0, help="Write N overlay PNGs and per-class pixel counts "
-                                        "instead of the dataset (to tune thresholds)."),
+        None, "--out", "-o", help="Dataset folder to write (default: <workspace>/labels; "
+                                  "with --preview <workspace>/labels-preview)."),
+    paint: str | None = typer.Option(
+        None, help="Paint thresholds: 'authors' (the paper's), 'sim' (tuned for "
+                   "`paintlabel simulate`) or a TOML file (default: the paint file a "
+                   "simulated recording carries, else 'authors')."),
+    block_seconds: float = typer.Option(_DEFAULT.split.block_seconds,
+                                        help="Length of the time blocks dealt 4:1:1 to train "
+                                             "/ validation / test."),
+    guard_seconds: float = typer.Option(_DEFAULT.split.guard_seconds,
+                                        help="Gap left out around each border between blocks "
+                                             "of different splits."),
+    seed: int = typer.Option(_DEFAULT.split.seed,
+                             help="Seed of the block deal: same seed, same bytes."),
+    workers: int = typer.Option(_DEFAULT.workers,
+                                help="Processes labelling captures (output identical)."),
+    engine: Literal["local", "ray"] = typer.Option(
+        _DEFAULT.engine, help="'local' or 'ray' (a Ray Data pipeline; needs "
+                              "pip install 'paintlabel\\[ray]')."),
+    preview: int = typer.Option(_DEFAULT.preview,
+                                help="Write N overlay PNGs and per-class pixel counts instead "
+                                     "of the dataset (to tune thresholds; a rerun replaces "
+                                     "the last preview)."),
     name: str | None = typer.Option(None, help="Dataset name on the card (default: folder)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty output."),
     rrd: Path | None = typer.Option(None, help="Also write a Rerun recording (.rrd) here."),
+    config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Label painted-cloth frames with HSV thresholds into a train/validation/test dataset."""
-    from paintlabel.label import LabelConfig, SplitRule, label
+    from paintlabel.label import label
 
-    config = LabelConfig(frames=list(frames or []), out=out, paint=paint,
-                         split=SplitRule(block_seconds, guard_seconds, seed), workers=workers,
-                         engine=engine, preview=preview, overwrite=overwrite, rrd=rrd,
-                         name=name)
+    config = layered(LabelConfig, ctx, config_file, nested=_NESTED,
+                     convert={"frames": lambda paths: list(paths or [])})
     summary = label(config)
     for warning in summary.warnings:
         typer.echo(f"paintlabel: warning: {warning}", err=True)

@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import Literal
 
 import typer
+
+from paintlabel.cli.options import CONFIG_OPTION, layered, typed_options
+from paintlabel.errors import PaintlabelError
+from paintlabel.predict.config import PredictConfig
+from paintlabel.train.config import ExportConfig, TrainConfig
+
+_DEFAULT = TrainConfig()
+# options that set a setting of a nested table, or under another name
+_NESTED = {"width": "network.base_channels", "depth": "network.depth",
+           "crop": "preprocess.crop", "stride": "preprocess.stride", "lr": "learning_rate",
+           "lr_step": "lr_step_epochs", "no_augment": "augment"}
 
 
 def register(app: typer.Typer) -> None:
@@ -17,112 +30,104 @@ def _need_torch() -> None:
     try:
         import torch  # noqa: F401
     except ImportError:
-        from paintlabel.errors import PaintlabelError
-
         raise PaintlabelError("this command needs PyTorch: pip install torch "
                               "(or pip install 'paintlabel[train]')") from None
 
 
-def _crop(text: str | None):
-    if text is None:
-        return None
-    from paintlabel.errors import PaintlabelError
-
+def _crop(text: str) -> tuple[int, int, int, int] | None:
     if text.lower() == "none":
-        return "none"
+        return None
     try:
         values = tuple(int(v) for v in text.split(","))
     except ValueError:
-        raise PaintlabelError(f"--crop must be TOP,LEFT,HEIGHT,WIDTH or none (got {text!r})"
-                              ) from None
+        values = ()
     if len(values) != 4:
         raise PaintlabelError(f"--crop must be TOP,LEFT,HEIGHT,WIDTH or none (got {text!r})")
-    return values
+    return values  # type: ignore[return-value]
 
 
 def train_command(
-    dataset: Path = typer.Argument(Path("datasets/sim/labels"),
+    ctx: typer.Context,
+    dataset: Path = typer.Argument(_DEFAULT.dataset,
                                    help="A labels/1 dataset (paintlabel label)."),
     out: Path | None = typer.Option(None, "--out", "-o",
                                     help="Run folder (default: <workspace>/runs/<preset>)."),
-    preset: str = typer.Option("authors", help="'authors' (16..256, same padding) or "
-                                               "'paper' (64..1024, unpadded)."),
-    config_file: Path | None = typer.Option(None, "--config", help="JSON or TOML settings."),
-    epochs: int | None = typer.Option(None, help="Epochs (preset: 250)."),
-    batch_size: int | None = typer.Option(None, help="Batch size (preset: 8)."),
-    lr: float | None = typer.Option(None, help="Adam learning rate (authors 1e-3, paper 1e-5)."),
-    lr_step: int | None = typer.Option(None, help="StepLR period in epochs (30)."),
-    lr_gamma: float | None = typer.Option(None, help="StepLR factor (0.5)."),
-    width: int | None = typer.Option(None, help="Channels of the first level."),
-    depth: int | None = typer.Option(None, help="Down/up steps (4)."),
-    crop: str | None = typer.Option(None, help="Workspace crop TOP,LEFT,HEIGHT,WIDTH in depth "
-                                               "pixels, or none."),
-    stride: int | None = typer.Option(None, help="Subsampling after the crop (2)."),
+    preset: Literal["authors", "paper"] = typer.Option(
+        _DEFAULT.preset, help="'authors' (16..256, same padding) or 'paper' (64..1024, "
+                              "unpadded): the defaults that --config and options refine."),
+    epochs: int = typer.Option(_DEFAULT.epochs, help="Epochs."),
+    batch_size: int = typer.Option(_DEFAULT.batch_size, help="Batch size."),
+    lr: float = typer.Option(_DEFAULT.learning_rate,
+                             help="Adam learning rate (authors 1e-3, paper 1e-5)."),
+    lr_step: int = typer.Option(_DEFAULT.lr_step_epochs, help="StepLR period in epochs."),
+    lr_gamma: float = typer.Option(_DEFAULT.lr_gamma, help="StepLR factor."),
+    width: int = typer.Option(_DEFAULT.network.base_channels,
+                              help="Channels of the first level (authors 16, paper 64)."),
+    depth: int = typer.Option(_DEFAULT.network.depth, help="Down/up steps."),
+    crop: str = typer.Option(",".join(map(str, _DEFAULT.preprocess.crop)),
+                             help="Workspace crop TOP,LEFT,HEIGHT,WIDTH in depth pixels, or "
+                                  "none."),
+    stride: int = typer.Option(_DEFAULT.preprocess.stride, help="Subsampling after the crop."),
     no_augment: bool = typer.Option(False, "--no-augment", help="No flips or rotations."),
-    seed: int = typer.Option(0, help="Seed: same seed, same run."),
-    device: str = typer.Option("cpu", help="cpu or cuda (mixed precision on CUDA)."),
-    loader_workers: int = typer.Option(2, help="DataLoader worker processes."),
+    seed: int = typer.Option(_DEFAULT.seed, help="Seed: same seed, same run."),
+    device: Literal["cpu", "cuda"] = typer.Option(
+        _DEFAULT.device, help="cpu or cuda (mixed precision on CUDA)."),
+    loader_workers: int = typer.Option(_DEFAULT.loader_workers,
+                                       help="DataLoader worker processes."),
     max_batches: int | None = typer.Option(None, help="At most this many batches per epoch."),
     resume: bool = typer.Option(False, "--resume", help="Continue the run in --out."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Start the run in --out anew."),
+    config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Train the cloth-region U-Net on depth alone (torchrun runs it distributed)."""
     _need_torch()
-    from dataclasses import replace
-
-    from paintlabel.train.config import NetworkConfig, Preprocess, load_config_file, preset_config
+    from paintlabel.config import from_table, override, read_config_file
+    from paintlabel.train.config import preset_config
     from paintlabel.train.loop import train
 
-    config = preset_config(preset, epochs=epochs, batch_size=batch_size, learning_rate=lr,
-                           lr_step_epochs=lr_step, lr_gamma=lr_gamma)
-    if config_file is not None:
-        config = load_config_file(config_file, config)
-    network = config.network
-    network = NetworkConfig(width or network.base_channels, depth or network.depth,
-                            network.padding)
-    pre = config.preprocess
-    crop_value = _crop(crop)
-    pre = Preprocess(pre.crop if crop_value is None else (None if crop_value == "none"
-                                                           else crop_value),
-                     stride or pre.stride)
-    run = out if out is not None else _default_run(dataset, preset)
-    config = replace(config, dataset=dataset, out=run, network=network, preprocess=pre,
-                     augment=config.augment and not no_augment, seed=seed, device=device,
-                     loader_workers=loader_workers, resume=resume, overwrite=overwrite,
-                     max_batches=max_batches)
+    table = read_config_file(config_file) if config_file is not None else {}
+    typed = typed_options(ctx, _NESTED, convert={"crop": _crop,
+                                                 "no_augment": lambda value: not value})
+    # the preset (typed, else the file's, else the default) gives the defaults, the file
+    # refines them, the typed options win
+    name = typed.get("preset", table.get("preset", _DEFAULT.preset))
+    if name not in ("authors", "paper"):
+        raise PaintlabelError(f"key 'preset': must be 'authors' or 'paper' (got {name!r})",
+                              config_file)
+    config = override(from_table(TrainConfig, table, config_file, preset_config(name)), typed)
     summary = train(config)
-    import os
-
     if int(os.environ.get("RANK", "0")) == 0:
         typer.echo(summary.line())
 
 
-def _default_run(dataset: Path, preset: str) -> Path:
-    """``<workspace>/runs/<preset>`` beside the dataset (``<workspace>/labels``)."""
-    return Path(dataset).parent / "runs" / preset
-
-
 def predict_command(
-    run: Path = typer.Argument(..., help="A run folder (paintlabel train)."),
-    source: Path = typer.Argument(..., help="frames/1 folder, labels/1 dataset, .mkv "
-                                            "recording or a 16-bit depth PNG."),
-    out: Path = typer.Option(..., "--out", "-o", help="Folder for maps, grasps, overlays."),
-    device: str = typer.Option("cpu", help="cpu or cuda."),
+    ctx: typer.Context,
+    run: Path | None = typer.Argument(None, help="A run folder (paintlabel train)."),
+    source: Path | None = typer.Argument(None, help="frames folder, labels/1 dataset, .mkv "
+                                                    "recording or a 16-bit depth PNG."),
+    out: Path | None = typer.Option(None, "--out", "-o",
+                                    help="Folder for maps, grasps, overlays (required)."),
+    device: Literal["cpu", "cuda"] = typer.Option("cpu", help="cpu or cuda."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty output."),
     rrd: Path | None = typer.Option(None, help="Also write a Rerun recording (.rrd) here."),
+    config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Run a trained segmenter on depth and select a grasp per capture."""
     _need_torch()
-    from paintlabel.train.predict import predict
+    from paintlabel.predict.stage import predict
 
-    typer.echo(predict(run, source, out, overwrite, rrd, device).line())
+    typer.echo(predict(layered(PredictConfig, ctx, config_file)).line())
 
 
 def export_command(
-    run: Path = typer.Argument(..., help="A run folder (paintlabel train)."),
+    ctx: typer.Context,
+    run: Path | None = typer.Argument(None, help="A run folder (paintlabel train)."),
+    config_file: Path | None = CONFIG_OPTION,
 ) -> None:
-    """Write RUN/model.onnx from the run's best weights."""
+    """Write RUN/model.onnx (and onnx.json) from the run's best weights."""
     _need_torch()
     from paintlabel.train.export import export_onnx
 
-    typer.echo(f"wrote {export_onnx(run)}")
+    config = layered(ExportConfig, ctx, config_file)
+    config.validate()
+    typer.echo(f"wrote {export_onnx(config.run)}")

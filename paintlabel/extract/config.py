@@ -5,33 +5,32 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from schemas.parquet import DEFAULT_ROW_GROUP_ROWS, DEFAULT_SHARD_BYTES
 
 
 @dataclass
 class ExtractConfig:
-    recording: Path
+    recording: Path | None = None  # required: the command's argument, or 'recording' in a file
     out: Path | None = None  # default: the workspace layout (paintlabel.workspace)
     name: str | None = None  # recording id; default the file stem
-    every: int = 1  # keep every N-th capture (after --start/--end)
-    start_s: float | None = None  # seconds from the start of the recording
-    end_s: float | None = None
+    every: int = setting(1, ge=1)  # keep every N-th capture (after --start/--end)
+    start_s: float | None = setting(None, ge=0, flag="--start")  # s from the recording's start
+    end_s: float | None = setting(None, ge=0, flag="--end")
     ir: bool = False
-    workers: int = 1
+    workers: int = setting(1, ge=1)
     overwrite: bool = False
     rrd: Path | None = None
-    max_shard_bytes: int = DEFAULT_SHARD_BYTES
-    row_group_rows: int = DEFAULT_ROW_GROUP_ROWS
+    max_shard_bytes: int = setting(DEFAULT_SHARD_BYTES, ge=1)
+    row_group_rows: int = setting(DEFAULT_ROW_GROUP_ROWS, ge=1)
     progress: bool = True
 
     def validate(self) -> None:
-        if self.every < 1:
-            raise PaintlabelError(f"--every must be at least 1 (got {self.every})")
-        if self.workers < 1:
-            raise PaintlabelError(f"--workers must be at least 1 (got {self.workers})")
-        if self.start_s is not None and self.start_s < 0:
-            raise PaintlabelError(f"--start must not be negative (got {self.start_s})")
+        if self.recording is None:
+            raise PaintlabelError("no recording given (the RECORDING argument, or 'recording' "
+                                  "in the --config file)")
+        check_bounds(self)
         if self.end_s is not None and self.start_s is not None and self.end_s <= self.start_s:
             raise PaintlabelError(f"--end ({self.end_s}) must be after --start ({self.start_s})")
         if self.name is not None and (not self.name or "/" in self.name):

@@ -1,4 +1,4 @@
-"""The paper's baselines and ablations, with the authors' parameters (shared/DESIGN.md §4).
+"""The paper's baselines and ablations, with the authors' parameters (docs/algorithm.md).
 
 Every method takes an :class:`~paintlabel.grasp.inputs.Observation` and returns a
 :class:`~paintlabel.grasp.record.Grasp`; randomness (the baselines pick a random edge pixel)

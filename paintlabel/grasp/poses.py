@@ -1,4 +1,4 @@
-"""From a grasp pixel to the sliding pinch grasp's poses in the world (shared/DESIGN.md §3).
+"""From a grasp pixel to the sliding pinch grasp's poses in the world (docs/algorithm.md).
 
 Conventions (world z up). Every pose is a 4 x 4 matrix of the gripper's tool centre point
 (TCP: the midpoint between the fingertips) with the gripper frame's axes as columns:

@@ -1,4 +1,4 @@
-"""The grasp record (shared/DESIGN.md §2.4) and its poses."""
+"""The grasp record (docs/contracts.md) and its poses."""
 
 from __future__ import annotations
 

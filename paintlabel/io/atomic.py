@@ -16,6 +16,13 @@ from pathlib import Path
 from paintlabel.errors import PaintlabelError
 
 
+def current_umask() -> int:
+    """The process's umask (reading it means setting it: put it straight back)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
 def check_output_dir(out: Path, overwrite: bool) -> None:
     """Refuse an existing non-empty folder (unless overwrite) or a path that is a file."""
     if out.exists():
@@ -38,9 +45,7 @@ def atomic_output_dir(out: str | Path, overwrite: bool = False) -> Iterator[Path
     try:
         yield staging
         # mkdtemp makes the folder private (0700); give it the permissions a plain mkdir would
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(staging, 0o777 & ~umask)
+        os.chmod(staging, 0o777 & ~current_umask())
         if out.exists():
             # replace the old result only now that the new one is complete
             trash = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
@@ -69,6 +74,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         raise PaintlabelError(f"cannot write the file ({exc.strerror})", path) from None
     try:
         yield Path(temporary)
+        # mkstemp makes the file private (0600); give it what a plain open() would (0644
+        # under the usual umask), like every other output
+        os.chmod(temporary, 0o666 & ~current_umask())
         os.replace(temporary, path)
     except BaseException:
         with contextlib.suppress(OSError):

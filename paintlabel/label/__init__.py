@@ -10,7 +10,8 @@ from paintlabel.label.config import LabelConfig
 from paintlabel.label.hsv import paint_mask
 from paintlabel.label.paint_file import PaintThresholds, load_paint, parse_paint
 from paintlabel.label.splits import SplitRule
-from paintlabel.label.stage import LabelSummary, label
+from paintlabel.label.stage import label
+from paintlabel.label.summary import LabelSummary
 
 __all__ = ["LabelConfig", "LabelSummary", "LabeledCapture", "PaintThresholds", "RecordingFacts",
            "SplitRule", "label", "label_capture", "load_paint", "paint_mask", "parse_paint"]

@@ -4,36 +4,34 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
+from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from paintlabel.label.splits import SplitRule
 from schemas.parquet import DEFAULT_ROW_GROUP_ROWS, DEFAULT_SHARD_BYTES
-
-ENGINES = ("local", "ray")
 
 
 @dataclass
 class LabelConfig:
     frames: list[Path] = field(default_factory=list)  # frames/1 folders (or folders of them)
     out: Path | None = None  # default: <workspace>/labels (paintlabel.workspace)
-    paint: str | Path | None = None  # a built-in name ("authors", "sim") or a TOML file
+    # a built-in name ("authors", "sim") or a TOML file; None: the recordings' own paint
+    # file (simulated recordings carry one), else the authors'
+    paint: str | None = None
     split: SplitRule = field(default_factory=SplitRule)
-    workers: int = 1
-    engine: str = "local"
-    preview: int = 0  # > 0: write this many overlay PNGs instead of the dataset
+    workers: int = setting(1, ge=1)
+    engine: Literal["local", "ray"] = "local"
+    preview: int = setting(0, ge=0)  # > 0: write this many overlay PNGs instead of the dataset
     overwrite: bool = False
     rrd: Path | None = None
     name: str | None = None  # dataset name on the card; default the output folder's name
-    max_shard_bytes: int = DEFAULT_SHARD_BYTES
-    row_group_rows: int = DEFAULT_ROW_GROUP_ROWS
+    max_shard_bytes: int = setting(DEFAULT_SHARD_BYTES, ge=1)
+    row_group_rows: int = setting(DEFAULT_ROW_GROUP_ROWS, ge=1)
     progress: bool = True
 
     def validate(self) -> None:
         self.split.validate()
-        if self.workers < 1:
-            raise PaintlabelError(f"--workers must be at least 1 (got {self.workers})")
-        if self.engine not in ENGINES:
-            raise PaintlabelError(f"--engine must be one of {', '.join(ENGINES)} "
-                                  f"(got {self.engine!r})")
-        if self.preview < 0:
-            raise PaintlabelError(f"--preview must not be negative (got {self.preview})")
+        check_bounds(self)
+        if self.engine not in ("local", "ray"):
+            raise PaintlabelError(f"--engine must be local or ray (got {self.engine!r})")

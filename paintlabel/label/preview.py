@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from paintlabel import workspace
 from paintlabel.io.atomic import atomic_output_dir
 from paintlabel.io.png import encode_png
 from paintlabel.label.capture import label_capture
@@ -19,6 +20,7 @@ from paintlabel.label.config import LabelConfig
 from paintlabel.label.paint_file import PaintThresholds
 from paintlabel.label.sources import FRAME_COLUMNS, FrameSource
 from paintlabel.label.stats import LabelStats
+from paintlabel.label.summary import LabelSummary
 from paintlabel.overlay import depth_to_rgb, draw_overlay
 from schemas.labels import MASK_CLASSES
 from schemas.parquet import iter_rows
@@ -27,23 +29,21 @@ from schemas.parquet import iter_rows
 def preview_output(config: LabelConfig, sources: list[FrameSource]) -> Path:
     if config.out is not None:
         return Path(config.out)
-    from paintlabel.label.stage import default_output
-
-    return default_output([source.directory for source in sources]).with_name(
-        "labels-preview")
+    return workspace.preview_dir([source.directory for source in sources])
 
 
 def write_preview(config: LabelConfig, sources: list[FrameSource],
                   thresholds: PaintThresholds):
-    from paintlabel.label.stage import LabelSummary
-
     out = preview_output(config, sources)
     started = time.perf_counter()
     total = sum(source.rows for source in sources)
     wanted = set(np.linspace(0, total - 1, min(config.preview, total)).round().astype(int))
     stats = LabelStats()
     lines = ["recording,capture_index,labelled_px," + ",".join(MASK_CLASSES) + ",skipped"]
-    with atomic_output_dir(out, config.overwrite) as staging:
+    # a preview is a scratch view for tuning thresholds: run again, it replaces the last
+    # preview (a folder with counts.csv) without --overwrite; any other folder is refused
+    replace = config.overwrite or (out / "counts.csv").is_file()
+    with atomic_output_dir(out, replace) as staging:
         position = 0
         for source in sources:
             for row in iter_rows(source.shards, FRAME_COLUMNS, batch_rows=16):

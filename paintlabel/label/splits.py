@@ -1,4 +1,4 @@
-"""Train / validation / test by contiguous time blocks, dealt 4:1:1 (shared/DESIGN.md §2.2).
+"""Train / validation / test by contiguous time blocks, dealt 4:1:1 (docs/contracts.md).
 
 Neighbouring video frames are near-duplicates, so a per-frame random split would put the same
 cloth state in training and test. Instead each recording's timeline is cut into blocks of
@@ -20,6 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from schemas.labels import SPLITS
 
@@ -29,14 +30,13 @@ DEAL = (0, 0, 0, 0, 1, 2)
 
 @dataclass(frozen=True)
 class SplitRule:
-    block_seconds: float = 5.0
-    guard_seconds: float = 0.5
+    block_seconds: float = setting(5.0, gt=0)
+    guard_seconds: float = setting(0.5, ge=0)
     seed: int = 0
 
     def validate(self) -> None:
-        if not self.block_seconds > 0:
-            raise PaintlabelError(f"--block-seconds must be positive (got {self.block_seconds})")
-        if not 0 <= self.guard_seconds < self.block_seconds:
+        check_bounds(self)
+        if not self.guard_seconds < self.block_seconds:
             raise PaintlabelError(f"--guard-seconds must be at least 0 and shorter than a block "
                                   f"(got {self.guard_seconds}, blocks of {self.block_seconds} s)")
 

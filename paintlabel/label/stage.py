@@ -1,81 +1,40 @@
 """The label stage: ``frames/2`` (or ``frames/1``) folders -> a ``labels/1`` dataset
-(shared/DESIGN.md §2.2)."""
+(docs/contracts.md)."""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from tqdm import tqdm
 
-from paintlabel import __version__
+from paintlabel import __version__, workspace
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_output_dir, check_output_dir
 from paintlabel.label.card import write_card, write_info
 from paintlabel.label.config import LabelConfig
 from paintlabel.label.engine import label_locally
 from paintlabel.label.paint_file import PaintThresholds, load_paint
+from paintlabel.label.preview import write_preview
 from paintlabel.label.rerun_labels import LabelRerun
 from paintlabel.label.sources import FrameSource, open_sources, shard_hashes
 from paintlabel.label.stats import LabelStats
+from paintlabel.label.summary import LabelSummary
 from schemas.labels import LABELS_V1, SPLITS
 from schemas.parquet import ShardWriter
-
-DEFAULT_FRAMES = Path("datasets/sim/frames")
-
-
-@dataclass
-class LabelSummary:
-    out: Path
-    stats: LabelStats
-    seconds: float = 0.0
-    warnings: list[str] = field(default_factory=list)
-    preview_lines: list[str] | None = None  # --preview: counts.csv, for the terminal
-    paint: str | None = None  # where the thresholds came from (PaintThresholds.source)
-
-    def line(self) -> str:
-        if self.preview_lines is not None:
-            return (f"wrote {len(self.preview_lines) - 1} preview captures (overlays and "
-                    f"counts.csv) to {self.out}")
-        rows = {name: s.rows for name, s in self.stats.splits.items()}
-        rate = self.stats.seen / self.seconds if self.seconds > 0 else 0.0
-        skipped = ", ".join(f"{n} {reason}" for reason, n in sorted(self.stats.skipped.items()))
-        return (f"labelled {self.stats.written} captures to {self.out}: train {rows['train']}, "
-                f"validation {rows['validation']}, test {rows['test']} "
-                f"({skipped or 'none skipped'}) in {self.seconds:.1f} s ({rate:.0f} captures/s)"
-                + (f"; paint: {self.paint}" if self.paint else ""))
-
-
-def default_output(frames: list[Path]) -> Path:
-    """``<workspace>/labels`` when every input lies in ``<workspace>/frames``."""
-    workspaces = set()
-    for path in frames:
-        # as given where possible (relative paths print as the user typed them)
-        candidates = (Path(path), *Path(path).parents, *Path(path).resolve().parents)
-        workspace = next((p.parent for p in candidates if p.name == "frames"), None)
-        if workspace is None:
-            raise PaintlabelError("--out is required: the frames are not in a "
-                                  "<workspace>/frames folder", path)
-        workspaces.add(workspace)
-    if len(workspaces) != 1:
-        raise PaintlabelError("--out is required: the frames come from several workspaces")
-    return workspaces.pop() / "labels"
 
 
 def label(config: LabelConfig) -> LabelSummary:
     """Run the stage; raises PaintlabelError (one line) for bad input or output."""
     config.validate()
-    frames = config.frames or [DEFAULT_FRAMES]
+    frames = config.frames or [workspace.DEFAULT_FRAMES]
     # no paint file given: the one the recordings carry, else the authors' (choose_paint)
     thresholds = None if config.paint is None else load_paint(config.paint)
     sources = open_sources(frames, thresholds)
     thresholds = sources[0].facts.thresholds
     if config.preview:
-        from paintlabel.label.preview import write_preview
-
         return write_preview(config, sources, thresholds)
-    out = Path(config.out) if config.out is not None else default_output(frames)
+    out = Path(config.out) if config.out is not None else workspace.labels_dir(frames)
     check_output_dir(out, config.overwrite)
     started = time.perf_counter()
     hashes = shard_hashes(sources)

@@ -9,7 +9,6 @@ network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice on those map
 
 from __future__ import annotations
 
-import itertools
 import json
 import time
 from collections.abc import Iterator
@@ -22,9 +21,8 @@ from tqdm import tqdm
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_output_dir
 from paintlabel.io.png import decode_png, encode_png
-from paintlabel.train.evaluate import batch_probabilities
-from paintlabel.train.export import load_run
-from paintlabel.train.preprocess import prepare_depth, to_native
+from paintlabel.predict.config import PredictConfig
+from paintlabel.predict.segmenter import load_segmenter, segment
 from schemas.labels import MASK_CLASSES
 
 
@@ -84,54 +82,47 @@ def _recording_depth(path: Path) -> Iterator[tuple[str, np.ndarray]]:
                 yield f"{path.stem}-{capture.index:06d}", np.asarray(depth, np.uint16)
 
 
-def predict(run: Path, source: Path, out: Path, overwrite: bool = False,
-            rrd: Path | None = None, device: str = "cpu", progress: bool = True
-            ) -> PredictSummary:
-    from paintlabel.grasp import Observation, run_method
+def predict(config: PredictConfig) -> PredictSummary:
+    from paintlabel.grasp import run_method
     from paintlabel.grasp.figure import grasp_figure
 
-    model, config = load_run(run, device)
-    pre = config.preprocess
+    config.validate()
+    segmenter = load_segmenter(config.run, config.device)
     started = time.perf_counter()
-    summary = PredictSummary(out=Path(out))
-    rerun = None
-    if rrd is not None:
-        from paintlabel.rerun_log import RerunLog
-
-        rerun = RerunLog(rrd, application_id="paintlabel-predict", recording_id="predict")
-    images = depth_images(source)
+    summary = PredictSummary(out=Path(config.out))
+    images = depth_images(config.source)
     first = next(images, None)
     if first is None:
-        raise PaintlabelError("no depth image to predict on", source)
+        raise PaintlabelError("no depth image to predict on", config.source)
+    # the first image is segmented before the output folder and the progress bar exist, so
+    # a wrong input is one line and nothing written
+    try:
+        head = (*first, segment(segmenter, first[1], name=first[0]))
+    except PaintlabelError as exc:
+        raise PaintlabelError(str(exc), config.source) from None
+    rerun = None
+    if config.rrd is not None:
+        from paintlabel.rerun_log import RerunLog
 
-    def checked():
-        # every image must give the input the network was trained on; the first is checked
-        # before the progress bar starts, so a wrong input is one line
-        for name, depth in itertools.chain([first], images):
-            x = prepare_depth(depth, pre)
-            if tuple(x.shape) != tuple(model.input_shape):
-                raise PaintlabelError(f"depth image {name} is {depth.shape[1]}x"
-                                      f"{depth.shape[0]}: the network expects input "
-                                      f"{model.input_shape} after its crop and stride", source)
-            yield name, depth, x
+        rerun = RerunLog(config.rrd, application_id="paintlabel-predict",
+                         recording_id="predict")
 
-    stream = checked()
-    head = next(stream)
-    with atomic_output_dir(out, overwrite) as staging:
+    def observed():
+        yield head
+        for name, depth in images:
+            try:
+                yield name, depth, segment(segmenter, depth, name=name)
+            except PaintlabelError as exc:
+                raise PaintlabelError(str(exc), config.source) from None
+
+    with atomic_output_dir(config.out, config.overwrite) as staging:
         lines = []
-        for number, (name, depth, x) in enumerate(tqdm(
-                itertools.chain([head], stream), unit="capture", desc="predict",
-                disable=not progress, leave=False)):
-            probabilities = batch_probabilities(model, x, device)
-            top, left, height, width = model.output_window(*x.shape)
-            full = np.zeros((3, *x.shape), np.float32)
-            full[:, top:top + height, left:left + width] = probabilities
-            native = to_native(full, depth.shape, pre)
-            maps = (np.clip(native, 0, 1) * 255 + 0.5).astype(np.uint8)
-            for c, cls in enumerate(MASK_CLASSES):
-                (staging / f"{name}.{cls}.png").write_bytes(encode_png(maps[c]))
-            observation = Observation(depth_mm=depth, corner=maps[0], outer=maps[1],
-                                      inner=maps[2])
+        for number, (name, depth, observation) in enumerate(tqdm(
+                observed(), unit="capture", desc="predict", disable=not config.progress,
+                leave=False)):
+            for cls, probability in zip(MASK_CLASSES, (observation.corner, observation.outer,
+                                                      observation.inner), strict=True):
+                (staging / f"{name}.{cls}.png").write_bytes(encode_png(probability))
             grasp = run_method("ours", observation)
             record = {"name": name, **grasp.to_dict()}
             (staging / f"{name}.grasp.json").write_text(json.dumps(record) + "\n")
@@ -149,4 +140,3 @@ def predict(run: Path, source: Path, out: Path, overwrite: bool = False,
         rerun.close()
     summary.seconds = time.perf_counter() - started
     return summary
-

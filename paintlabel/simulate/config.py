@@ -5,12 +5,12 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
+from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from paintlabel.k4a.modes import SUPPORTED_FPS
-
-DEFAULT_OUT = Path("datasets/sim/recordings/sim.mkv")
-PAINTS = ("paper", "none")
+from paintlabel.workspace import DEFAULT_RECORDING
 
 
 def parse_color(text: str) -> tuple[int, int, int]:
@@ -29,22 +29,22 @@ def parse_color(text: str) -> tuple[int, int, int]:
 
 @dataclass
 class SimulateConfig:
-    out: Path = DEFAULT_OUT
-    seconds: float = 60.0
-    fps: int = 5
+    out: Path = DEFAULT_RECORDING
+    seconds: float = setting(60.0, gt=0)
+    fps: int = setting(5, gt=0)  # 5, 15 or 30: an Azure Kinect rate
     seed: int = 0
-    paint: str = "paper"  # "none": the plain cloth used for grasp evaluation
-    cloth_size_m: float = 0.305
+    paint: Literal["paper", "none"] = "paper"  # "none": the plain cloth of grasp evaluation
+    cloth_size_m: float = setting(0.305, gt=0, flag="--cloth-size")
     cloth_color: str = "#ECECE8"
-    vertices: int = 13
+    vertices: int = setting(13, ge=3)
     ir: bool = False
-    workers: int = 1
+    workers: int = setting(1, ge=1)
     overwrite: bool = False
     rrd: Path | None = None
     progress: bool = True
     # the recording is simulated in independent stretches of this length, each from a flat
     # cloth (the unit of parallel work); part of what the seed reproduces
-    segment_seconds: float = 10.0
+    segment_seconds: float = setting(10.0, gt=0)
 
     @property
     def captures(self) -> int:
@@ -56,20 +56,11 @@ class SimulateConfig:
 
     def validate(self) -> None:
         """One clear line for the first nonsense setting; nothing has been simulated yet."""
-        if not self.seconds > 0:
-            raise PaintlabelError(f"--seconds must be positive (got {self.seconds})")
-        if self.fps <= 0:
-            raise PaintlabelError(f"--fps must be positive (got {self.fps})")
+        check_bounds(self)
         if self.fps not in SUPPORTED_FPS:
             raise PaintlabelError(f"--fps {self.fps} is not an Azure Kinect rate (5, 15 or 30)")
-        if self.paint not in PAINTS:
-            raise PaintlabelError(f"--paint must be one of {', '.join(PAINTS)} (got "
-                                  f"{self.paint!r})")
-        if not self.segment_seconds > 0:
-            raise PaintlabelError(f"segment length must be positive (got "
-                                  f"{self.segment_seconds})")
-        if self.workers < 1:
-            raise PaintlabelError(f"--workers must be at least 1 (got {self.workers})")
+        if self.paint not in ("paper", "none"):
+            raise PaintlabelError(f"--paint must be paper or none (got {self.paint!r})")
         parse_color(self.cloth_color)
         problems = self.scene_config().validate()
         if problems:

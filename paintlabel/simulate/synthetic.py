@@ -4,14 +4,13 @@ A painted square cloth (red corners, yellow outer band, green inner band) drifti
 rippling 0.7 m above a table, seen by the depth camera (NFOV_UNBINNED geometry) and a color
 camera. The pictures are drawn in 2-D, not rendered — ``paintlabel simulate`` makes the
 physically simulated kind — but the files are real k4arecorder-layout recordings, so they
-exercise ``extract`` end to end, feed the benchmarks, and serve as the README's demo input.
-
-    python -m paintlabel.k4a.synthetic --out datasets/demo/recordings/demo.mkv --seconds 10
+exercise ``extract`` end to end in the tests and feed ``bench/bench_extract.py`` in
+seconds, without MuJoCo. (It lives with the simulate stage: it draws the simulator's paint
+and writes a calibration, which the file-format package must not depend on.)
 """
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -122,27 +121,3 @@ def write_synthetic_recording(path: str | Path, spec: SyntheticSpec | None = Non
                 ir=ir if writer.has_track("ir") and index not in spec.drop_depth else None,
             )
     return path
-
-
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--seconds", type=float, default=5.0)
-    parser.add_argument("--fps", type=int, default=30, choices=modes.SUPPORTED_FPS)
-    parser.add_argument("--color-format", default="MJPG", choices=modes.COLOR_FORMATS)
-    parser.add_argument("--no-ir", action="store_true")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--calibration", type=Path, help="calibration.json to embed")
-    args = parser.parse_args(argv)
-    calibration = (args.calibration.read_text() if args.calibration
-                   else default_calibration_text())
-    layout = RecordingLayout(color_format=args.color_format, fps=args.fps, ir=not args.no_ir,
-                             calibration=calibration, uid_seed=args.seed)
-    spec = SyntheticSpec(captures=max(1, round(args.seconds * args.fps)), layout=layout,
-                         seed=args.seed)
-    path = write_synthetic_recording(args.out, spec)
-    print(f"wrote {spec.captures} captures to {path}")
-
-
-if __name__ == "__main__":
-    main()

@@ -3,17 +3,18 @@
 ``authors`` is the network the authors released (channels 16..256, same padding, Adam 1e-3,
 StepLR(30, 0.5), 250 epochs); ``paper`` is what the paper's appendix describes (a U-Net of
 64..1024 channels with unpadded convolutions, Adam 1e-5). Every setting can be overridden
-on the command line or in a JSON/TOML config file.
+on the command line or in a JSON/TOML config file (paintlabel.config: preset < file < flags).
 """
 
 from __future__ import annotations
 
-import json
-import tomllib
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
+from paintlabel.config import check_bounds, from_table, setting, to_table
 from paintlabel.errors import PaintlabelError
+from paintlabel.workspace import DEFAULT_LABELS
 
 # The simulated scene's workspace in NFOV_UNBINNED depth pixels: the authors' 510 x 486
 # crop, centred on the table under the camera; stride 2 gives their 255 x 243 input.
@@ -23,11 +24,10 @@ DEFAULT_CROP = (45, 65, 486, 510)  # top, left, height, width
 @dataclass(frozen=True)
 class Preprocess:
     crop: tuple[int, int, int, int] | None = DEFAULT_CROP  # None: the whole image
-    stride: int = 2
+    stride: int = setting(2, ge=1)
 
     def validate(self) -> None:
-        if self.stride < 1:
-            raise PaintlabelError(f"stride must be at least 1 (got {self.stride})")
+        check_bounds(self)
         if self.crop is not None and (len(self.crop) != 4 or min(self.crop[2:]) < 16
                                       or min(self.crop[:2]) < 0):
             raise PaintlabelError(f"crop must be top, left, height, width with a size of at "
@@ -36,60 +36,51 @@ class Preprocess:
 
 @dataclass(frozen=True)
 class NetworkConfig:
-    base_channels: int = 16
-    depth: int = 4  # down (and up) steps
-    padding: str = "same"  # "same" or "valid" (the paper's unpadded U-Net)
+    base_channels: int = setting(16, ge=1, flag="--width")
+    depth: int = setting(4, ge=1, le=6)  # down (and up) steps
+    padding: Literal["same", "valid"] = "same"  # "valid": the paper's unpadded U-Net
 
     def validate(self) -> None:
+        check_bounds(self)
         if self.padding not in ("same", "valid"):
             raise PaintlabelError(f"padding must be 'same' or 'valid' (got {self.padding!r})")
-        if not 1 <= self.depth <= 6 or self.base_channels < 1:
-            raise PaintlabelError("network depth must be 1..6 and width at least 1")
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    dataset: Path = Path("datasets/sim/labels")
-    out: Path | None = None  # default <workspace>/runs/<preset>
-    preset: str = "authors"
+    dataset: Path = DEFAULT_LABELS
+    out: Path | None = None  # default <workspace>/runs/<preset> (paintlabel.workspace)
+    preset: Literal["authors", "paper"] = "authors"
     network: NetworkConfig = field(default_factory=NetworkConfig)
     preprocess: Preprocess = field(default_factory=Preprocess)
-    epochs: int = 250
-    batch_size: int = 8
-    learning_rate: float = 1e-3
-    lr_step_epochs: int = 30
-    lr_gamma: float = 0.5
-    pos_weight: float = 20.0
+    epochs: int = setting(250, ge=1)
+    batch_size: int = setting(8, ge=1)
+    learning_rate: float = setting(1e-3, gt=0, flag="--lr")
+    lr_step_epochs: int = setting(30, ge=1, flag="--lr-step")
+    lr_gamma: float = setting(0.5, gt=0, flag="--lr-gamma")
+    pos_weight: float = setting(20.0, gt=0)
     augment: bool = True
-    flip_probability: float = 0.5
-    rotate_probability: float = 0.5
-    rotate_degrees: float = 30.0
+    flip_probability: float = setting(0.5, ge=0, le=1)
+    rotate_probability: float = setting(0.5, ge=0, le=1)
+    rotate_degrees: float = setting(30.0, ge=0, le=180)
     seed: int = 0
-    device: str = "cpu"
-    loader_workers: int = 2
+    device: Literal["cpu", "cuda"] = "cpu"
+    loader_workers: int = setting(2, ge=0)
     resume: bool = False
     overwrite: bool = False
-    rrd_captures: int = 3  # validation captures shown in Rerun each epoch
+    rrd_captures: int = setting(3, ge=0)  # validation captures shown in Rerun each epoch
     progress: bool = True
-    max_batches: int | None = None  # per epoch; for quick checks
+    max_batches: int | None = setting(None, ge=1)  # per epoch; for quick checks
 
     def validate(self) -> None:
         self.network.validate()
         self.preprocess.validate()
-        if self.epochs < 1 or self.batch_size < 1:
-            raise PaintlabelError("--epochs and --batch-size must be at least 1")
-        if self.learning_rate <= 0:
-            raise PaintlabelError(f"--lr must be positive (got {self.learning_rate})")
+        check_bounds(self)
         if self.device not in ("cpu", "cuda"):
             raise PaintlabelError(f"--device must be cpu or cuda (got {self.device!r})")
-        if self.loader_workers < 0:
-            raise PaintlabelError("--loader-workers must not be negative")
 
     def to_dict(self) -> dict:
-        body = asdict(self)
-        body["dataset"] = str(self.dataset)
-        body["out"] = None if self.out is None else str(self.out)
-        return body
+        return to_table(self)
 
 
 PRESETS = {
@@ -108,33 +99,16 @@ def preset_config(name: str, **overrides) -> TrainConfig:
 
 
 def from_dict(body: dict, base: TrainConfig | None = None, source: str = "config") -> TrainConfig:
-    """A config from a dict (a run's config.json or a user's file): unknown keys refused."""
-    base = base or TrainConfig()
-    known = {f.name for f in fields(TrainConfig)}
-    unknown = sorted(set(body) - known)
-    if unknown:
-        raise PaintlabelError(f"unknown setting {unknown[0]!r} in the training config", source)
-    values = dict(body)
-    if "network" in values:
-        values["network"] = NetworkConfig(**values["network"])
-    if "preprocess" in values:
-        pre = dict(values["preprocess"])
-        if pre.get("crop") is not None:
-            pre["crop"] = tuple(pre["crop"])
-        values["preprocess"] = Preprocess(**pre)
-    for key in ("dataset", "out"):
-        if values.get(key) is not None:
-            values[key] = Path(values[key])
-    try:
-        return replace(base, **values)
-    except TypeError as exc:
-        raise PaintlabelError(f"bad training config ({exc})", source) from None
+    """A config from a table (a run's config.json, a user's file): the one config loader, so
+    unknown keys, wrong types and out-of-range values are refused naming the key."""
+    return from_table(TrainConfig, body, source, base)
 
 
-def load_config_file(path: Path, base: TrainConfig) -> TrainConfig:
-    try:
-        text = Path(path).read_text()
-        body = tomllib.loads(text) if str(path).endswith(".toml") else json.loads(text)
-    except (OSError, ValueError) as exc:
-        raise PaintlabelError(f"cannot read the training config ({exc})", path) from None
-    return from_dict(body, base, str(path))
+@dataclass
+class ExportConfig:
+    run: Path | None = None  # a paintlabel train run folder; required
+
+    def validate(self) -> None:
+        if self.run is None:
+            raise PaintlabelError("no run given (the RUN argument, or 'run' in the --config "
+                                  "file)")

@@ -1,4 +1,4 @@
-"""``paintlabel train``: a labels/1 dataset -> a run folder (shared/DESIGN.md §2.3).
+"""``paintlabel train``: a labels/1 dataset -> a run folder (docs/contracts.md).
 
 Every epoch ends with a checkpoint (model, optimiser, schedule, epoch, best score, metric
 history), written to a temporary name and renamed, so an interrupted run resumes with
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,17 +20,17 @@ import torch
 from torch.utils.data import DataLoader
 from tqdm import tqdm
 
-from paintlabel import __version__
+from paintlabel import __version__, workspace
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.train import distributed
 from paintlabel.train.config import TrainConfig, from_dict
 from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
 from paintlabel.train.evaluate import class_loss, evaluate, target_window
+from paintlabel.train.export import export_onnx
+from paintlabel.train.run_folder import RUN_FORMAT
 from paintlabel.train.unet import build_model
 from schemas.labels import split_shards
-
-RUN_FORMAT = 1  # run folders of another format are refused by --resume and predict
 
 
 @dataclass
@@ -94,6 +94,8 @@ def _check_dataset(config: TrainConfig):
 
 def train(config: TrainConfig) -> TrainSummary:
     config.validate()
+    if config.out is None:  # the workspace's runs/<preset>; config.json records where
+        config = replace(config, out=workspace.run_dir(config.dataset, config.preset))
     out = Path(config.out)
     state = distributed.start(config.device)
     started = time.perf_counter()
@@ -208,8 +210,6 @@ def train(config: TrainConfig) -> TrainSummary:
                                      "loader_share": summary.loader_share,
                                      "seconds": elapsed}}
             _atomic_text(out / "metrics.json", json.dumps(document, indent=2) + "\n")
-            from paintlabel.train.export import export_onnx
-
             export_onnx(out)
             rerun.close()
         summary.seconds = time.perf_counter() - started

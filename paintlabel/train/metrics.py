@@ -1,4 +1,4 @@
-"""Segmentation metrics per class (shared/DESIGN.md §2.3), accumulated over a split.
+"""Segmentation metrics per class (docs/algorithm.md), accumulated over a split.
 
 Per class: IoU at thresholds 0.5 and 0.6, precision, recall and F1 at 0.5, and average
 precision over all pixels (from 1024-bin histograms of the predicted probability, so a

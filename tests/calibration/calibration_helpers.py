@@ -6,10 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-# The real device calibration lives in the workspace's shared folder, next to the repository;
-# a fresh clone does not have it, so tests that need it skip.
-SHARED = Path(__file__).parents[2] / ".." / "shared"
-REAL_CALIBRATION = SHARED / "fixtures" / "k4a" / "calibration.json"
+# A real Azure Kinect's factory calibration, kept in the repository (tests/fixtures/k4a/README.md)
+REAL_CALIBRATION = Path(__file__).parents[1] / "fixtures" / "k4a" / "calibration.json"
 SDK_REFERENCE = Path(__file__).parent / "data" / "sdk_reference.json"
 
 

@@ -4,7 +4,7 @@ Not a test: it needs the SDK's native library, which paintlabel does not depend 
 a separate virtual environment holding ``pyk4a-bundle`` (numpy < 2):
 
     /work/k4avenv/bin/python tests/calibration/make_sdk_reference.py \
-        ../shared/fixtures/k4a/calibration.json tests/calibration/data/sdk_reference.json
+        tests/fixtures/k4a/calibration.json tests/calibration/data/sdk_reference.json
 
 It records, for the real device calibration and several depth/colour modes, what the SDK
 returns for 2-D -> 3-D, 3-D -> 2-D and depth-pixel -> colour-pixel conversions at points near

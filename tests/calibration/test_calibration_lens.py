@@ -22,13 +22,12 @@ from paintlabel.calibration.lens import distort
 from paintlabel.errors import CalibrationError
 from tests.calibration.calibration_helpers import (
     REAL_CALIBRATION,
-    SDK_UT_CALIBRATION,
     as_rational_6kt,
 )
 
 
 def _texts() -> dict[str, str]:
-    base = REAL_CALIBRATION.read_text() if REAL_CALIBRATION.is_file() else SDK_UT_CALIBRATION
+    base = REAL_CALIBRATION.read_text()
     return {"brown_conrady": base, "rational_6kt": as_rational_6kt(base)}
 
 
@@ -52,11 +51,10 @@ def test_round_trip_grid(model, camera, mode):
     pixels = np.stack(np.meshgrid(us, vs), axis=-1).reshape(-1, 2)
     depth = np.linspace(300, 5000, len(pixels))
     points, valid = unproject(pixels, depth, intr)
-    # Wide-field depth modes lose their corners to the metric radius (and so does the colour
-    # camera of the SDK's test calibration, used when shared/ is absent); the rest must
-    # survive, or the round trip would prove little.
+    # Wide-field depth modes lose their corners to the metric radius; the rest must survive,
+    # or the round trip would prove little.
     assert valid[len(valid) // 2] and valid.mean() > 0.4
-    if REAL_CALIBRATION.is_file() and not mode.startswith(("WFOV", "PASS")):
+    if not mode.startswith(("WFOV", "PASS")):
         assert valid.mean() > 0.97
     np.testing.assert_allclose(points[valid, 2], depth[valid])
     back, ok = project(points[valid], intr)

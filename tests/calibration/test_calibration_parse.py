@@ -54,7 +54,7 @@ def test_mode_sizes_and_intrinsics_formula():
 
 
 def test_nfov_unbinned_example_from_design():
-    # DESIGN.md §5: NFOV_UNBINNED is a 640x576 crop at (192, 180) of the 1024² sensor.
+    # docs/recordings.md: NFOV_UNBINNED is a 640x576 crop at (192, 180) of the 1024² sensor.
     info = DEPTH_MODES["NFOV_UNBINNED"]
     assert info.binned_size == (1024, 1024) and info.crop_offset == (192, 180)
     assert COLOR_RESOLUTIONS["720P"].binned_size == (1280, 960)
@@ -110,8 +110,6 @@ def test_color_off_gives_none():
 
 
 def test_real_fixture_loads():
-    if not REAL_CALIBRATION.is_file():
-        pytest.skip(f"real calibration fixture not found at {REAL_CALIBRATION}")
     cal = load_calibration(REAL_CALIBRATION, "NFOV_UNBINNED", "MJPG_720P")
     assert cal.serial == "001514394512"
     assert cal.raw == REAL_CALIBRATION.read_text()

@@ -27,8 +27,6 @@ Z0, SLOPE = 1000.0, 0.2
 
 @pytest.fixture(scope="module")
 def cal():
-    if not REAL_CALIBRATION.is_file():
-        pytest.skip(f"real calibration fixture not found at {REAL_CALIBRATION}")
     return parse_calibration(REAL_CALIBRATION.read_text(), "NFOV_UNBINNED", "720P")
 
 

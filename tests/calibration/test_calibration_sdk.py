@@ -7,7 +7,7 @@ Two sources of truth:
   ut_calibration_data.h in WFOV_2X2BINNED + 2160P, checked there to 1e-3 (we use the same
   tolerance), and the mean-|xyz| checksum of its depth_image_to_point_cloud test;
 * values the SDK 1.4.2 library returned for the real device calibration in
-  ``shared/fixtures``, recorded by ``make_sdk_reference.py`` in ``data/sdk_reference.json``.
+  ``tests/fixtures/k4a``, recorded by ``make_sdk_reference.py`` in ``data/sdk_reference.json``.
 
 The SDK computes in float32; we compute in float64 from the same float32 parameters, so the
 results differ by float32 rounding only. Recorded values are compared with
@@ -138,8 +138,6 @@ def _reference() -> dict:
 
 @pytest.fixture(scope="module")
 def real_text():
-    if not REAL_CALIBRATION.is_file():
-        pytest.skip(f"real calibration fixture not found at {REAL_CALIBRATION}")
     return REAL_CALIBRATION.read_text()
 
 

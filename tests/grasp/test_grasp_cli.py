@@ -33,4 +33,15 @@ def test_bad_arguments_are_one_line(simulated_dataset, tmp_path):
     assert_clean_error(run_cli("grasp", simulated_dataset, "--method", "magic", "--out", out),
                        "unknown --method 'magic'")
     assert_clean_error(run_cli("grasp", tmp_path, "--out", out), "labels/1")
-    assert not out.exists()
+    # the Harris baselines do corners only: refused with a hint, not "no grasp" in silence
+    result = run_cli("grasp", simulated_dataset, "--method", "harris-depth", "--out", out)
+    assert_clean_error(result, "--method harris-depth does corners only", "--task corners")
+    assert result.returncode == 2 and not out.exists()
+
+
+def test_harris_finds_corners_with_the_corner_task(simulated_dataset, tmp_path):
+    out = tmp_path / "fig.png"
+    result = run_cli("grasp", simulated_dataset, "--split", "train", "--method", "harris-depth",
+                     "--task", "corners", "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["found"] and out.is_file()

@@ -6,7 +6,7 @@ import pytest
 from paintlabel.k4a import color_formats
 from paintlabel.k4a.mkv_writer import K4ARecordingWriter, RecordingLayout
 from paintlabel.k4a.recording import open_recording
-from paintlabel.k4a.synthetic import default_calibration_text
+from paintlabel.simulate.synthetic import default_calibration_text
 
 PERIOD_US = 33_333
 

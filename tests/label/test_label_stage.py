@@ -2,11 +2,13 @@
 
 import hashlib
 import json
+from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+import paintlabel.label
 from paintlabel.io.png import decode_png
 from paintlabel.label import LabelConfig, SplitRule, label
 from schemas import LABELS_V1
@@ -148,3 +150,15 @@ def test_preview_writes_overlays_and_counts(make_frames, tmp_path):
     lines = (out / "counts.csv").read_text().splitlines()
     assert lines[0].startswith("recording,capture_index,labelled_px,corner") and len(lines) == 5
     assert "rec\t" in result.stdout and not (out / "data").exists()
+    # the tuning loop: run again with other thresholds, the preview is replaced in place
+    again = run_cli("label", frames, "--preview", "2", "--paint", "authors", "--out", out)
+    assert again.returncode == 0, again.stderr
+    assert len(sorted(out.glob("rec-*.png"))) == 2
+    authors = Path(paintlabel.label.__file__).with_name("paint_authors.toml").read_text()
+    assert (out / "paint.toml").read_text() == authors
+    # a folder that is not a preview is never replaced without --overwrite
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "keep.txt").write_text("x")
+    refused = run_cli("label", frames, "--preview", "2", "--out", other)
+    assert refused.returncode == 2 and (other / "keep.txt").is_file()

@@ -5,7 +5,7 @@ import pytest
 
 from paintlabel.errors import PaintlabelError
 from sim_robot.cloth import ClothConfig
-from sim_robot.episodes import EpisodePlanner, SimulationReport, _run, simulate_frames
+from sim_robot.episodes import EpisodePlanner, SimulationReport, run_episode, simulate_frames
 from sim_robot.scene import ClothScene, SceneConfig
 
 
@@ -18,8 +18,8 @@ def test_drop_protocol_holds_the_lowest_point_10_cm_above_the_table(scene):
     scene.place_flat(np.zeros(2), 0.0)
     planner = EpisodePlanner(scene, np.random.default_rng(0))
     episode = planner.plan("drop")
-    frames, problem = _run(scene, episode, steps_per_frame=10, episode_index=0, start_index=0,
-                           limit=10_000)
+    frames, problem = run_episode(scene, episode, steps_per_frame=10, episode_index=0,
+                                  start_index=0, limit=10_000)
     assert problem is None
     release_frame = max(f.index for f in frames if f.held)
     hanging = frames[release_frame].vertices
@@ -36,7 +36,7 @@ def test_every_kind_runs_and_keeps_the_cloth_on_the_table(scene, kind):
     for seed in range(3):
         scene.place_flat(np.zeros(2), 0.3)
         planner = EpisodePlanner(scene, np.random.default_rng(seed))
-        frames, problem = _run(scene, planner.plan(kind), 10, 0, 0, 10_000)
+        frames, problem = run_episode(scene, planner.plan(kind), 10, 0, 0, 10_000)
         if problem is not None:
             continue
         finished += 1

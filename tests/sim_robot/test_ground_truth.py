@@ -10,7 +10,7 @@ from sim_robot.paint import CORNER, INNER, OUTER, Paint, paint_classes
 from sim_robot.render import SceneRenderer
 from sim_robot.scene import ClothScene, SceneConfig
 
-# the authors' HSV ranges (shared/DESIGN.md §4), OpenCV H in 0..180
+# the authors' HSV ranges (docs/algorithm.md), OpenCV H in 0..180
 HSV = {
     0: [((0, 175, 70), (7, 255, 255)), ((170, 150, 70), (180, 255, 255))],  # red corners
     1: [((20, 100, 70), (31, 255, 255))],  # yellow outer edge

@@ -14,12 +14,12 @@ pytest.importorskip("torch")
 def tiny_dataset(tmp_path_factory) -> Path:
     from paintlabel.extract import ExtractConfig, extract
     from paintlabel.k4a.mkv_writer import RecordingLayout
-    from paintlabel.k4a.synthetic import (
+    from paintlabel.label import LabelConfig, SplitRule, label
+    from paintlabel.simulate.synthetic import (
         SyntheticSpec,
         default_calibration_text,
         write_synthetic_recording,
     )
-    from paintlabel.label import LabelConfig, SplitRule, label
 
     root = tmp_path_factory.mktemp("train-ws")
     layout = RecordingLayout(calibration=default_calibration_text(),

@@ -11,8 +11,8 @@ import pytest
 import torch
 
 from paintlabel.io.png import encode_png
-from paintlabel.train.export import load_run
 from paintlabel.train.loop import train
+from paintlabel.train.run_folder import load_run
 from tests.extract.helpers import assert_clean_error, run_cli
 from tests.train.conftest import tiny_config
 
