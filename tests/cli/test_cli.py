@@ -21,3 +21,19 @@ def test_version():
 def test_unknown_command_is_a_usage_error():
     result = run_cli("frobnicate")
     assert result.returncode == 2 and "Traceback" not in result.stderr
+
+
+def test_usage_errors_are_one_line_with_exit_code_2():
+    for args, fragment in ((("frobnicate",), "No such command 'frobnicate'"),
+                           (("label", "--engine", "spark"), "'spark' is not one of 'local', 'ray'"),
+                           (("train", "--epochs", "many"), "Invalid value for '--epochs'"),
+                           (("simulate", "--bogus"), "No such option: --bogus")):
+        result = run_cli(*args)
+        lines = [line for line in result.stderr.splitlines() if line.strip()]
+        assert result.returncode == 2 and len(lines) == 1, result.stderr
+        assert lines[0].startswith("paintlabel: error: ") and fragment in lines[0], lines[0]
+
+
+def test_help_keeps_the_install_extra_in_brackets():
+    result = run_cli("label", "--help", env={"COLUMNS": "300"})
+    assert result.returncode == 0 and "pip install 'paintlabel[ray]'" in result.stdout

@@ -16,8 +16,9 @@ def run_cli(*args: str | Path, cwd: Path | None = None,
 
 
 def assert_clean_error(result: subprocess.CompletedProcess, *fragments: str) -> str:
-    """Exit code != 0, exactly one line on stderr, no traceback, naming what is wrong."""
-    assert result.returncode != 0, result.stdout
+    """Exit code 2 (as the README promises), exactly one line on stderr, no traceback, naming
+    what is wrong."""
+    assert result.returncode == 2, (result.returncode, result.stdout, result.stderr)
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, result.stderr
     assert "Traceback" not in result.stderr
