@@ -10,7 +10,7 @@ back, discarded, re-drawn and counted.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,8 +19,13 @@ from paintlabel.errors import PaintlabelError
 from sim_robot.scene import ClothScene
 
 KINDS = ("drop", "lift_drop", "drag", "fold", "bunch")
+# a frame "on the table": let go, the cloth touching the table and nowhere higher than this
+# (a bunched cloth stands up to ~10 cm; a lifted or falling one is higher or off the table)
+ON_TABLE_LOWEST_M = 0.01
+ON_TABLE_HIGHEST_M = 0.15
 KIND_WEIGHTS = np.array([0.35, 0.2, 0.1, 0.2, 0.15])
 MAX_DISCARDS_IN_A_ROW = 25
+MAX_EPISODES_WITHOUT_A_KEPT_FRAME = 50
 HANG_STRETCH = 0.9  # a hanging cloth reaches down ~0.9 x its farthest point along it
 
 
@@ -76,6 +81,7 @@ class SimulationReport:
     episodes: int = 0
     discarded: int = 0
     reasons: list[str] = field(default_factory=list)
+    frames_simulated: int = 0  # frame times simulated (more than kept with a filter)
     kinds: dict[str, int] = field(default_factory=dict)
 
 
@@ -172,9 +178,18 @@ class EpisodePlanner:
         return str(self.rng.choice(KINDS, p=KIND_WEIGHTS))
 
 
+def on_table(frame: SimFrame) -> bool:
+    """No hand holds the cloth and it lies on the table: what a robot sees before a grasp."""
+    z = frame.vertices[:, 2]
+    return not frame.held and z.min() < ON_TABLE_LOWEST_M and z.max() < ON_TABLE_HIGHEST_M
+
+
 def simulate_frames(scene: ClothScene, n_frames: int, fps: int, seed: int,
-                    report: SimulationReport) -> Iterator[SimFrame]:
-    """Yield ``n_frames`` states, one every 1/fps s of simulated time."""
+                    report: SimulationReport,
+                    keep: Callable[[SimFrame], bool] | None = None) -> Iterator[SimFrame]:
+    """Yield ``n_frames`` states, one every 1/fps s of simulated time — or, with ``keep``,
+    the first ``n_frames`` states it accepts (numbered in the order kept; the rest are
+    simulated but never rendered)."""
     rng = np.random.default_rng(seed)
     steps_per_frame = max(1, round(1.0 / (fps * scene.model.opt.timestep)))
     scene.model.opt.timestep = 1.0 / (fps * steps_per_frame)  # frames fall on steps exactly
@@ -182,13 +197,14 @@ def simulate_frames(scene: ClothScene, n_frames: int, fps: int, seed: int,
     scene.place_flat(rng.uniform(-reach, reach, 2) * 0.5, float(rng.uniform(0, np.pi / 2)))
     planner = EpisodePlanner(scene, rng)
     emitted = 0
-    failures_in_a_row = 0
+    failures_in_a_row = barren = 0
     while emitted < n_frames:
         kind = planner.next_kind(first=report.episodes == 0)
         episode = planner.plan(kind)
         saved = scene.get_state()
         frames, problem = run_episode(scene, episode, steps_per_frame, report.episodes,
-                               start_index=emitted, limit=n_frames - emitted)
+                                      start_index=emitted,
+                                      limit=n_frames - emitted if keep is None else 1 << 30)
         if problem is not None:
             scene.set_state(saved)
             report.discarded += 1
@@ -201,6 +217,15 @@ def simulate_frames(scene: ClothScene, n_frames: int, fps: int, seed: int,
         failures_in_a_row = 0
         report.episodes += 1
         report.kinds[kind] = report.kinds.get(kind, 0) + 1
+        report.frames_simulated += len(frames)
+        if keep is not None:
+            frames = [frame for frame in frames if keep(frame)][:n_frames - emitted]
+            for number, frame in enumerate(frames):
+                frame.index = emitted + number
+            barren = 0 if frames else barren + 1
+            if barren >= MAX_EPISODES_WITHOUT_A_KEPT_FRAME:
+                raise PaintlabelError(f"{barren} episodes in a row gave no frame to keep; the "
+                                      "frame filter accepts nothing in this scene")
         yield from frames
         emitted += len(frames)
 

@@ -34,6 +34,9 @@ def simulate_command(
                                     help="Base color of the cloth (#RRGGBB)."),
     vertices: int = typer.Option(_DEFAULT.vertices, help="Cloth vertices per side (flex grid)."),
     ir: bool = typer.Option(_DEFAULT.ir, "--ir", help="Also write an IR track."),
+    keep: Literal["all", "on_table"] = typer.Option(
+        _DEFAULT.keep, help="Which frames become captures: 'all', or 'on_table' (only the "
+                            "cloth let go and lying on the table, what a robot sees)."),
     workers: int = typer.Option(_DEFAULT.workers,
                                 help="Processes simulating segments (output identical to 1)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace existing outputs."),

@@ -48,6 +48,7 @@ class SegmentJob:
     seed: int
     fps: int
     with_ir: bool
+    keep: str = "all"  # "on_table": only frames with the cloth let go, lying on the table
 
 
 @dataclass
@@ -59,11 +60,13 @@ class SegmentResult:
 
 
 def simulate_segment(scene, renderer, job: SegmentJob) -> SegmentResult:
-    from sim_robot.episodes import SimulationReport, simulate_frames
+    from sim_robot.episodes import SimulationReport, on_table, simulate_frames
 
     report = SimulationReport()
     frames, captures = [], []
-    for frame in simulate_frames(scene, job.frames, job.fps, [job.seed, job.segment], report):
+    keep = on_table if job.keep == "on_table" else None
+    for frame in simulate_frames(scene, job.frames, job.fps, [job.seed, job.segment], report,
+                                 keep):
         frame.index += job.first_index
         captures.append(render_capture(renderer, frame, job.seed, job.with_ir))
         frame.qpos = None  # rendered: the main process needs only the vertices

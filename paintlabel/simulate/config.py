@@ -45,6 +45,11 @@ class SimulateConfig:
     # the recording is simulated in independent stretches of this length, each from a flat
     # cloth (the unit of parallel work); part of what the seed reproduces
     segment_seconds: float = setting(10.0, gt=0)
+    # which simulated frames become captures: "all" (the cloth in every phase, lifted and
+    # falling too, as a person handling it is filmed) or "on_table" (only frames where no
+    # hand holds it and it lies on the table: what a robot sees before a grasp; the
+    # recording's time then skips the rest, and more is simulated for the same captures)
+    keep: Literal["all", "on_table"] = "all"
 
     @property
     def captures(self) -> int:
@@ -59,6 +64,8 @@ class SimulateConfig:
         check_bounds(self)
         if self.fps not in SUPPORTED_FPS:
             raise PaintlabelError(f"--fps {self.fps} is not an Azure Kinect rate (5, 15 or 30)")
+        if self.keep not in ("all", "on_table"):
+            raise PaintlabelError(f"--keep must be all or on_table (got {self.keep!r})")
         if self.paint not in ("paper", "none"):
             raise PaintlabelError(f"--paint must be paper or none (got {self.paint!r})")
         parse_color(self.cloth_color)

@@ -52,13 +52,18 @@ class SimulateSummary:
     kinds: dict[str, int] = field(default_factory=dict)
     reasons: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    frames_simulated: int = 0  # frame times simulated; more than captures with --keep on_table
 
     def line(self) -> str:
         kinds = ", ".join(f"{kind} {count}" for kind, count in sorted(self.kinds.items()))
         rate = self.captures / self.seconds if self.seconds > 0 else 0.0
+        kept = ""
+        if self.frames_simulated > self.captures:
+            kept = (f"; kept {self.captures} of {self.frames_simulated} simulated frames, the "
+                    "cloth on the table")
         return (f"simulated {self.captures} captures ({self.episodes} episodes: {kinds}; "
-                f"{self.discarded} discarded as unstable) to {self.out} and {self.truth.name} "
-                f"in {self.seconds:.1f} s ({rate:.2f} captures/s)")
+                f"{self.discarded} discarded as unstable{kept}) to {self.out} and "
+                f"{self.truth.name} in {self.seconds:.1f} s ({rate:.2f} captures/s)")
 
 
 def simulate(config: SimulateConfig) -> SimulateSummary:
@@ -118,6 +123,7 @@ def _add_report(summary: SimulateSummary, result: SegmentResult) -> None:
     report = result.report
     summary.episodes += report.episodes
     summary.discarded += report.discarded
+    summary.frames_simulated += report.frames_simulated
     summary.reasons.extend(report.reasons)
     for kind, count in report.kinds.items():
         summary.kinds[kind] = summary.kinds.get(kind, 0) + count
@@ -163,7 +169,7 @@ class _Segments:
         # from a flat cloth, as a person would spread it out again between takes
         length = max(1, round(config.segment_seconds * config.fps))
         self.jobs = [SegmentJob(k, first, min(length, config.captures - first), config.seed,
-                                config.fps, config.ir)
+                                config.fps, config.ir, config.keep)
                      for k, first in enumerate(range(0, config.captures, length))]
 
     def __enter__(self):

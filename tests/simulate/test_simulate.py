@@ -89,6 +89,26 @@ def test_same_seed_same_bytes_whatever_the_worker_count(recording, tmp_path):
     assert first_other != first_out
 
 
+def test_keep_on_table_records_only_the_cloth_let_go_on_the_table(recording, tmp_path):
+    from sim_robot.episodes import ON_TABLE_HIGHEST_M, ON_TABLE_LOWEST_M
+
+    out = tmp_path / "table.mkv"
+    summary = run(out, seed=1, keep="on_table")
+    assert summary.captures == CAPTURES and summary.frames_simulated > CAPTURES
+    assert "kept 8 of" in summary.line()
+    truth = pq.read_table(summary.truth).to_pylist()
+    assert [row["capture_index"] for row in truth] == list(range(CAPTURES))
+    for row in truth:
+        z = np.asarray(row["vertex_xyz"], np.float64).reshape(-1, 3)[:, 2]
+        assert not row["held"] and z.min() < ON_TABLE_LOWEST_M and z.max() < ON_TABLE_HIGHEST_M
+    # the unfiltered recording of the same seed has the cloth in the air or held somewhere
+    everything = pq.read_table(recording[1].truth).to_pylist()
+    assert any(row["held"] for row in everything)
+    # the recording's timeline is regular: the skipped frames leave no gaps
+    times = [row["timestamp_us"] for row in truth]
+    assert len(set(np.diff(times))) == 1
+
+
 def test_unpainted_cloth_has_empty_masks(tmp_path):
     summary = run(tmp_path / "plain.mkv", paint="none", seconds=0.4)
     with open_recording(summary.out) as recording:
