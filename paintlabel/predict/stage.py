@@ -3,8 +3,10 @@
 INPUT is a ``frames/2`` folder, a ``labels/1`` dataset, an Azure Kinect recording (.mkv) or
 one 16-bit depth PNG. Per capture DIR gets ``NAME.corner.png``, ``NAME.outer_edge.png``,
 ``NAME.inner_edge.png`` (8-bit probabilities in the full depth frame, 0 outside the
-network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice on those maps) and
-``NAME.overlay.png`` (the Fig. 1-style figure); ``predictions.jsonl`` lists them all.
+network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice at the run's
+operating point: the thresholds of ``RUN/thresholds.json``, 0.5 for a run without one) and
+``NAME.overlay.png`` (the Fig. 1-style figure, regions at the same thresholds);
+``predictions.jsonl`` lists them all and ``predict.json`` says which thresholds were used.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,7 @@ from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_output_dir
 from paintlabel.io.png import decode_png, encode_png
 from paintlabel.predict.config import PredictConfig
-from paintlabel.predict.segmenter import load_segmenter, segment
+from paintlabel.predict.segmenter import load_segmenter, segment_with_probabilities
 from schemas.labels import MASK_CLASSES
 
 
@@ -32,10 +34,15 @@ class PredictSummary:
     captures: int = 0
     grasps: int = 0
     seconds: float = 0.0
+    thresholds: dict = field(default_factory=dict)
+    thresholds_chosen: bool = False
 
     def line(self) -> str:
+        at = ", ".join(f"{name} {value:.3f}" for name, value in self.thresholds.items())
+        source = ("chosen on validation" if self.thresholds_chosen else
+                  "the default: the run has no thresholds.json")
         return (f"predicted {self.captures} captures ({self.grasps} with a grasp) to "
-                f"{self.out} in {self.seconds:.1f} s")
+                f"{self.out} in {self.seconds:.1f} s at thresholds {at} ({source})")
 
 
 def depth_images(source: Path) -> Iterator[tuple[str, np.ndarray]]:
@@ -89,7 +96,8 @@ def predict(config: PredictConfig) -> PredictSummary:
     config.validate()
     segmenter = load_segmenter(config.run, config.device)
     started = time.perf_counter()
-    summary = PredictSummary(out=Path(config.out))
+    summary = PredictSummary(out=Path(config.out), thresholds=dict(segmenter.thresholds),
+                             thresholds_chosen=segmenter.thresholds_chosen)
     images = depth_images(config.source)
     first = next(images, None)
     if first is None:
@@ -97,7 +105,7 @@ def predict(config: PredictConfig) -> PredictSummary:
     # the first image is segmented before the output folder and the progress bar exist, so
     # a wrong input is one line and nothing written
     try:
-        head = (*first, segment(segmenter, first[1], name=first[0]))
+        head = (*first, *segment_with_probabilities(segmenter, first[1], name=first[0]))
     except PaintlabelError as exc:
         raise PaintlabelError(str(exc), config.source) from None
     rerun = None
@@ -111,18 +119,19 @@ def predict(config: PredictConfig) -> PredictSummary:
         yield head
         for name, depth in images:
             try:
-                yield name, depth, segment(segmenter, depth, name=name)
+                yield name, depth, *segment_with_probabilities(segmenter, depth, name=name)
             except PaintlabelError as exc:
                 raise PaintlabelError(str(exc), config.source) from None
 
     with atomic_output_dir(config.out, config.overwrite) as staging:
         lines = []
-        for number, (name, depth, observation) in enumerate(tqdm(
+        for number, (name, depth, observation, probability) in enumerate(tqdm(
                 observed(), unit="capture", desc="predict", disable=not config.progress,
                 leave=False)):
-            for cls, probability in zip(MASK_CLASSES, (observation.corner, observation.outer,
-                                                      observation.inner), strict=True):
-                (staging / f"{name}.{cls}.png").write_bytes(encode_png(probability))
+            for cls, image in zip(MASK_CLASSES, probability, strict=True):  # true p * 255
+                (staging / f"{name}.{cls}.png").write_bytes(encode_png(image))
+            # the observation's maps put each class's threshold at 0.5: the default
+            # threshold of grasp selection is the run's operating point
             grasp = run_method("ours", observation)
             record = {"name": name, **grasp.to_dict()}
             (staging / f"{name}.grasp.json").write_text(json.dumps(record) + "\n")
@@ -136,6 +145,10 @@ def predict(config: PredictConfig) -> PredictSummary:
                 rerun.depth_image("depth", depth)
                 rerun.image("overlay", figure)
         (staging / "predictions.jsonl").write_text("\n".join(lines) + "\n")
+        (staging / "predict.json").write_text(json.dumps({
+            "run": str(config.run), "thresholds": summary.thresholds,
+            "thresholds_from": "thresholds.json" if summary.thresholds_chosen else "default",
+            "captures": summary.captures, "grasps": summary.grasps}, indent=2) + "\n")
     if rerun is not None:
         rerun.close()
     summary.seconds = time.perf_counter() - started

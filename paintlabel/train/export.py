@@ -8,7 +8,7 @@ from pathlib import Path
 import torch
 
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
-from paintlabel.train.run_folder import load_run
+from paintlabel.train.run_folder import load_run, load_thresholds
 
 
 def export_onnx(run: Path) -> Path:
@@ -20,7 +20,9 @@ def export_onnx(run: Path) -> Path:
         torch.onnx.export(model, (example,), temporary, input_names=["depth"],
                           output_names=["logits"], opset_version=17, dynamo=False,
                           dynamic_axes={"depth": {0: "batch"}, "logits": {0: "batch"}})
+    thresholds, _ = load_thresholds(run)  # on sigmoid(logits); 0.5 for a run without them
     atomic_write_bytes(Path(run) / "onnx.json", (json.dumps(
         {"input": "depth", "shape": [1, 1, *shape], "output": "logits",
-         "preprocess": config.to_dict()["preprocess"]}, indent=2) + "\n").encode())
+         "preprocess": config.to_dict()["preprocess"], "thresholds": thresholds},
+        indent=2) + "\n").encode())
     return target

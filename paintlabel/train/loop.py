@@ -4,7 +4,9 @@ Every epoch ends with a checkpoint (model, optimiser, schedule, epoch, best scor
 history), written to a temporary name and renamed, so an interrupted run resumes with
 ``--resume`` exactly where the last finished epoch left it — no epoch lost or repeated.
 The weights with the best validation mean IoU@0.5 are kept as ``model.pt``; at the end
-the run is scored on validation and test with them and exported to ONNX.
+a probability threshold per class is chosen on validation with them (``thresholds.json``:
+IoU, F1@20px for corners), the run is scored on validation and test at 0.5, 0.6 and those
+thresholds, and exported to ONNX.
 """
 
 from __future__ import annotations
@@ -26,9 +28,10 @@ from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.train import distributed
 from paintlabel.train.config import TrainConfig, from_dict
 from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
-from paintlabel.train.evaluate import class_loss, evaluate, target_window
+from paintlabel.train.evaluate import class_loss, evaluate, score_best, target_window
 from paintlabel.train.export import export_onnx
-from paintlabel.train.run_folder import RUN_FORMAT
+from paintlabel.train.metrics import CRITERION
+from paintlabel.train.run_folder import RUN_FORMAT, THRESHOLDS_FILE, thresholds_document
 from paintlabel.train.unet import build_model
 from schemas.labels import split_shards
 
@@ -40,17 +43,22 @@ class TrainSummary:
     best_epoch: int = -1
     best_score: float = float("nan")
     metrics: dict = field(default_factory=dict)
+    thresholds: dict = field(default_factory=dict)  # the operating point, from validation
     seconds: float = 0.0
     captures_per_second: float = 0.0
     loader_share: float = 0.0
 
     def line(self) -> str:
         test = self.metrics.get("test", {})
-        scores = ", ".join(f"{name} {test[name]['iou@0.5']:.3f}" for name in
-                           ("corner", "outer_edge", "inner_edge") if name in test)
+        names = [name for name in ("corner", "outer_edge", "inner_edge") if name in test]
+        scores = ", ".join(f"{name} {test[name]['iou@0.5']:.3f}" for name in names)
+        operating = ", ".join(f"{name} {test[name]['iou@val']:.3f} (p > "
+                              f"{self.thresholds[name]:.3f})" for name in names
+                              if name in self.thresholds and "iou@val" in test[name])
         return (f"trained {self.epochs_run} epochs to {self.out} (best epoch {self.best_epoch}, "
-                f"validation mean IoU {self.best_score:.3f}; test IoU@0.5 {scores}) in "
-                f"{self.seconds:.0f} s ({self.captures_per_second:.1f} captures/s)")
+                f"validation mean IoU {self.best_score:.3f}; test IoU@0.5 {scores}; at the "
+                f"thresholds chosen on validation {operating}) in {self.seconds:.0f} s "
+                f"({self.captures_per_second:.1f} captures/s)")
 
 
 def _atomic_save(obj, path: Path) -> None:
@@ -200,12 +208,15 @@ def train(config: TrainConfig) -> TrainSummary:
         distributed.barrier(state)
         best = torch.load(out / "model.pt", map_location=device, weights_only=False)
         net.load_state_dict(best["state_dict"])
-        summary.metrics = {name: evaluate(net, evaluation[name], device,
-                                          config.preprocess.stride, state)
-                           for name in ("validation", "test")}
+        # the operating point is chosen on validation; test is scored at it, held out
+        summary.metrics, summary.thresholds = score_best(net, evaluation, device,
+                                                         config.preprocess.stride, state)
         if state.main:
+            _atomic_text(out / THRESHOLDS_FILE, json.dumps(
+                thresholds_document(summary.thresholds, CRITERION), indent=2) + "\n")
             document = {"format": RUN_FORMAT, "paintlabel_version": __version__,
-                        "best_epoch": best_epoch, "history": history, **summary.metrics,
+                        "best_epoch": best_epoch, "history": history,
+                        "thresholds": summary.thresholds, **summary.metrics,
                         "training": {"captures_per_second": summary.captures_per_second,
                                      "loader_share": summary.loader_share,
                                      "seconds": elapsed}}

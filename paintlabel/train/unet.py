@@ -3,11 +3,16 @@ steps, channels doubling from ``base_channels``, 1 depth channel in, 3 logits ou
 
 ``padding="same"`` is the authors' released network: the output has the input's size (the
 input is padded up to a multiple of 2**depth and the output cropped back). ``"valid"`` is the
-original, unpadded U-Net the paper's appendix describes: the output is smaller than the
-input, and :meth:`UNet.output_window` says which part of the input it covers.
+original, unpadded U-Net the paper's appendix describes; as in the U-Net paper's overlap-tile
+strategy (one tile here), the input is first mirrored (reflect padding) by the network's
+border, 6 * 2**depth - 4 pixels a side (92 for depth 4), and on up to the next size at which
+every pooled map is even, so the valid convolutions' output covers the whole input and is
+cropped back to it. Either way the output has the input's size.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import torch
 from torch import nn
@@ -21,6 +26,49 @@ class DoubleConv(nn.Sequential):
             nn.ReLU(inplace=True),
             nn.Conv2d(cout, cout, 3, padding=padding, bias=False), nn.BatchNorm2d(cout),
             nn.ReLU(inplace=True))
+
+
+def _level_sizes(depth: int, bottom: int) -> tuple[int, int]:
+    """(input size, output size) of a valid U-Net whose bottom level's maps are ``bottom``
+    pixels wide: each double convolution takes 4, each pooling halves an even size."""
+    size = bottom
+    for _ in range(depth):
+        size = 2 * (size + 4)  # the level above: its convolved size, before pooling
+    out = bottom
+    for _ in range(depth):
+        out = 2 * out - 4  # transposed convolution, then the double convolution
+    return size + 4, out
+
+
+def valid_border(depth: int) -> int:
+    """Pixels a valid U-Net loses on each side: 2 per double 3 x 3 convolution at each
+    level's scale, 6 * 2**depth - 4 in all (the U-Net paper's 572 -> 388: 92)."""
+    size, out = _level_sizes(depth, 8)
+    return (size - out) // 2
+
+
+def valid_input_size(depth: int, size: int) -> int:
+    """The smallest input of at least ``size + 2 * border`` pixels at which every pooled map
+    of a valid U-Net is even (so the output is exactly the input less the border)."""
+    smallest, _ = _level_sizes(depth, 0)
+    bottom = max(3, -(-(size + 2 * valid_border(depth) - smallest) // 2 ** depth))
+    return _level_sizes(depth, bottom)[0]
+
+
+def mirror_pad(x: torch.Tensor, top: int, bottom: int, left: int, right: int) -> torch.Tensor:
+    """Reflect padding of any width: reflected again and again where the pad is wider than
+    the image (replicated where the image is a single pixel)."""
+    while top or bottom or left or right:
+        height, width = x.shape[-2:]
+        step = [min(left, width - 1), min(right, width - 1), min(top, height - 1),
+                min(bottom, height - 1)]
+        mode = "reflect"
+        if not any(step):  # a single row or column: nothing to reflect
+            step, mode = [left, right, top, bottom], "replicate"
+        x = F.pad(x, step, mode=mode)
+        left, right, top, bottom = (left - step[0], right - step[1], top - step[2],
+                                    bottom - step[3])
+    return x
 
 
 class UNet(nn.Module):
@@ -47,6 +95,12 @@ class UNet(nn.Module):
         if self.same:
             multiple = 2 ** self.depth
             x = F.pad(x, (0, (-width) % multiple, 0, (-height) % multiple), mode="replicate")
+        else:  # mirror by the border (and on to a valid size): the output covers the input
+            with warnings.catch_warnings():  # traced for ONNX: H, W fixed, the pads constant
+                warnings.simplefilter("ignore", torch.jit.TracerWarning)
+                border = valid_border(self.depth)
+                x = mirror_pad(x, border, valid_input_size(self.depth, height) - height - border,
+                               border, valid_input_size(self.depth, width) - width - border)
         skips = []
         for level, block in enumerate(self.down):
             x = block(x if level == 0 else F.max_pool2d(x, 2))
@@ -61,8 +115,7 @@ class UNet(nn.Module):
                 skip = skip[..., dy:dy + x.shape[-2], dx:dx + x.shape[-1]]
             x = merge(torch.cat([skip, x], dim=1))
         x = self.head(x)
-        x = x[..., :height, :width] if self.same else x
-        return x.contiguous()
+        return x[..., :height, :width].contiguous()
 
     def for_inference(self) -> UNet:
         """Eval mode with every batch norm folded into the convolution before it (the same
@@ -79,13 +132,9 @@ class UNet(nn.Module):
         return self.to(memory_format=torch.channels_last)
 
     def output_window(self, height: int, width: int) -> tuple[int, int, int, int]:
-        """(top, left, height, width) of the input region the output covers."""
-        if self.same:
-            return 0, 0, height, width
-        with torch.no_grad():
-            out = self.forward(torch.zeros(1, self.down[0][0].in_channels, height, width))
-        out_h, out_w = out.shape[-2:]
-        return (height - out_h) // 2, (width - out_w) // 2, out_h, out_w
+        """(top, left, height, width) of the input region the output covers: all of it, with
+        either padding (kept for the callers that place the output in the input frame)."""
+        return 0, 0, height, width
 
 
 def build_model(network) -> UNet:

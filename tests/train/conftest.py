@@ -42,3 +42,14 @@ def tiny_config(dataset: Path, out: Path, **changes):
     return replace(config, dataset=dataset, out=out, network=NetworkConfig(4, 2, "same"),
                    preprocess=Preprocess(crop=None, stride=4), loader_workers=0,
                    progress=False, rrd_captures=1, **changes)
+
+
+@pytest.fixture(scope="package")
+def run(tiny_dataset, tmp_path_factory):
+    """One tiny run for the whole package: (run folder, TrainSummary). Tests that change
+    files in it work on a copy."""
+    from paintlabel.train.loop import train
+
+    out = tmp_path_factory.mktemp("runs") / "tiny"
+    summary = train(tiny_config(tiny_dataset, out))
+    return out, summary

@@ -30,9 +30,9 @@ def test_presets_are_the_authors_and_the_papers_networks():
     paper = PRESETS["paper"]["network"]
     assert paper.base_channels == 64 and paper.padding == "valid"
     valid = UNet(base_channels=2, depth=2, padding="valid").eval()
-    top, left, height, width = valid.output_window(100, 120)
-    assert valid(torch.zeros(1, 1, 100, 120)).shape[-2:] == (height, width)
-    assert (top, left) == ((100 - height) // 2, (120 - width) // 2) and height < 100
+    # mirrored by its border first, the valid network's output covers the whole input
+    assert valid.output_window(100, 120) == (0, 0, 100, 120)
+    assert valid(torch.zeros(1, 1, 100, 120)).shape[-2:] == (100, 120)
 
 
 def test_one_preprocessing_fills_holes_and_normalises():

@@ -17,17 +17,10 @@ from tests.extract.helpers import assert_clean_error, run_cli
 from tests.train.conftest import tiny_config
 
 
-@pytest.fixture(scope="module")
-def run(tiny_dataset, tmp_path_factory):
-    out = tmp_path_factory.mktemp("runs") / "tiny"
-    summary = train(tiny_config(tiny_dataset, out))
-    return out, summary
-
-
 def test_the_run_folder_is_complete(run):
     out, summary = run
     for name in ("config.json", "model.pt", "metrics.json", "model.onnx", "train.rrd",
-                 "checkpoint.pt"):
+                 "checkpoint.pt", "thresholds.json", "onnx.json"):
         assert (out / name).is_file(), name
     metrics = json.loads((out / "metrics.json").read_text())
     for split in ("validation", "test"):
