@@ -54,7 +54,8 @@ def train_command(
                                     help="Run folder (default: <workspace>/runs/<preset>)."),
     preset: Literal["authors", "paper"] = typer.Option(
         _DEFAULT.preset, help="'authors' (16..256, same padding) or 'paper' (64..1024, "
-                              "unpadded): the defaults that --config and options refine."),
+                              "unpadded, input mirror-padded for a full-size output: ~25x "
+                              "the compute): the defaults that --config and options refine."),
     epochs: int = typer.Option(_DEFAULT.epochs, help="Epochs."),
     batch_size: int = typer.Option(_DEFAULT.batch_size, help="Batch size."),
     lr: float = typer.Option(_DEFAULT.learning_rate,
