@@ -66,7 +66,7 @@ def directional_uncertainty(outer: np.ndarray, inner: np.ndarray, k: int = 100,
     if k < 2:
         raise ValueError(f"k must be at least 2 for a sample covariance (got {k})")
     points = outer if candidates is None else np.asarray(candidates, bool)
-    rows, cols = np.nonzero(points)
+    rows, cols = np.divmod(np.flatnonzero(points), points.shape[1])  # row-major
     name = "outer-edge" if candidates is None else "candidate"
     if rows.size == 0:
         return _empty(f"no {name} pixels")

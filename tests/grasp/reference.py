@@ -35,6 +35,41 @@ def reference(outer, inner, k, unsigned=False, only=None):
     return rows, cols, directions, uncertainty
 
 
+def reference_vectorized(outer, inner, k, unsigned=False, chunk=256):
+    """The same brute force, vectorised for large masks: every pair's squared distance, in
+    chunks of query pixels, and per query the k smallest of the key d² * H * W + row-major
+    index (the same order as the stable sort above: nearer, then smaller row, then column);
+    the trace of the sample covariance written out (ddof = 1). Checked against
+    :func:`reference` on small masks."""
+    height, width = outer.shape
+    span = height * width
+    rows, cols = np.nonzero(outer)
+    inner_rows, inner_cols = np.nonzero(inner)
+    flat = inner_rows * width + inner_cols
+    directions = np.zeros((rows.size, 2))
+    for start in range(0, rows.size, chunk):
+        r, c = rows[start:start + chunk, None], cols[start:start + chunk, None]
+        d2 = (inner_rows - r) ** 2 + (inner_cols - c) ** 2
+        key = np.where(d2 == 0, np.iinfo(np.int64).max, d2 * span + flat)  # not itself
+        q = np.argmin(key, axis=1)
+        v = np.stack([inner_cols[q] - c[:, 0], inner_rows[q] - r[:, 0]], axis=1).astype(float)
+        directions[start:start + chunk] = v / np.linalg.norm(v, axis=1, keepdims=True)
+    if unsigned:
+        directions = np.abs(directions)
+    uncertainty = np.full(rows.size, np.nan)
+    if rows.size < k:
+        return rows, cols, directions, uncertainty
+    order = rows * width + cols
+    for start in range(0, rows.size, chunk):
+        r, c = rows[start:start + chunk, None], cols[start:start + chunk, None]
+        key = ((rows - r) ** 2 + (cols - c) ** 2) * span + order
+        nearest = np.partition(key, k - 1, axis=1)[:, :k] % span
+        picked = directions[np.searchsorted(order, nearest)]  # (chunk, k, 2)
+        centred = picked - picked.mean(axis=1, keepdims=True)
+        uncertainty[start:start + chunk] = (centred ** 2).sum(axis=(1, 2)) / (k - 1)
+    return rows, cols, directions, uncertainty
+
+
 def tie_free(outer, inner, k):
     """Per outer pixel: (its nearest inner pixel is unique, its k-th and (k+1)-th nearest
     outer pixels are at different distances) — where a mirrored input must give the mirrored
