@@ -103,9 +103,15 @@ def train_command(
 
 def predict_command(
     ctx: typer.Context,
-    run: Path | None = typer.Argument(None, help="A run folder (paintlabel train)."),
-    source: Path | None = typer.Argument(None, help="frames folder, labels/1 dataset, .mkv "
-                                                    "recording or a 16-bit depth PNG."),
+    source: Path | None = typer.Argument(
+        None, metavar="INPUT", show_default=False,
+        help="frames folder, labels/1 dataset, .mkv recording or a 16-bit depth PNG."),
+    old_input: Path | None = typer.Argument(None, hidden=True, show_default=False,
+                                            metavar="OLD_FORM_INPUT"),
+    model: Path | None = typer.Option(
+        None, "--model", "-m", show_default=False,
+        help="A run folder (paintlabel train) or a model folder (model.onnx + onnx.json, "
+             "no PyTorch needed); default: the model shipped in paintlabel."),
     out: Path | None = typer.Option(None, "--out", "-o",
                                     help="Folder for maps, grasps, overlays (required)."),
     device: Literal["cpu", "cuda"] = typer.Option("cpu", help="cpu or cuda."),
@@ -113,11 +119,22 @@ def predict_command(
     rrd: Path | None = typer.Option(None, help="Also write a Rerun recording (.rrd) here."),
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:
-    """Run a trained segmenter on depth and select a grasp per capture."""
-    _need_torch()
+    """Run a trained segmenter on depth and select a grasp per capture.
+
+    The old form 'paintlabel predict RUN INPUT' still works: it is 'predict INPUT --model RUN'.
+    """
+    from paintlabel.config import load_config, override
     from paintlabel.predict.stage import predict
 
-    typer.echo(predict(layered(PredictConfig, ctx, config_file)).line())
+    typed = typed_options(ctx)
+    if "old_input" in typed:  # the old form: predict RUN INPUT
+        if "model" in typed:
+            raise PaintlabelError("two models given: use 'predict INPUT --model MODEL' (or the "
+                                  "old form 'predict RUN INPUT', without --model)")
+        typed["model"], typed["source"] = typed.pop("source"), typed.pop("old_input")
+    config = PredictConfig() if config_file is None else load_config(PredictConfig, config_file)
+    # PyTorch only where the model needs it: a model folder runs in ONNX Runtime
+    typer.echo(predict(override(config, typed)).line())
 
 
 def export_command(

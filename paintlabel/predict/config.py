@@ -11,7 +11,9 @@ from paintlabel.errors import PaintlabelError
 
 @dataclass
 class PredictConfig:
-    run: Path | None = None  # a paintlabel train run folder; required
+    # a run folder (paintlabel train) or a model folder (model.onnx + onnx.json); None: the
+    # model shipped in paintlabel (paintlabel.models.default_model)
+    model: Path | None = None
     source: Path | None = None  # frames or labels folder, .mkv recording or depth PNG; required
     out: Path | None = None  # folder for maps, grasps, overlays; required
     device: Literal["cpu", "cuda"] = "cpu"
@@ -20,8 +22,7 @@ class PredictConfig:
     progress: bool = True
 
     def validate(self) -> None:
-        for key, what in (("run", "RUN argument"), ("source", "SOURCE argument"),
-                          ("out", "--out option")):
+        for key, what in (("source", "INPUT argument"), ("out", "--out option")):
             if getattr(self, key) is None:
                 raise PaintlabelError(f"no {key} given (the {what}, or {key!r} in the "
                                       "--config file)")

@@ -2,9 +2,16 @@
 
 :func:`segment` is the one way paintlabel runs a trained network on a depth image — the
 ``paintlabel predict`` command and the grasp evaluation both call it, so what a method is
-evaluated on is exactly what ``predict`` shows. It applies the run's own preprocessing (crop,
-stride, hole filling, min-max; docs/algorithm.md), runs the network and maps the
+evaluated on is exactly what ``predict`` shows. It applies the model's own preprocessing
+(crop, stride, hole filling, min-max; docs/algorithm.md), runs the network and maps the
 probabilities back into the full depth frame (0 outside the crop).
+
+**Two backends, one result.** :func:`load_segmenter` takes a run folder (``paintlabel
+train``) or a *model folder* (``model.onnx`` + ``onnx.json``, e.g. a run after ``paintlabel
+export`` or a model shipped in :mod:`paintlabel.models`). A folder with ``model.pt`` runs in
+PyTorch when torch imports; anything else in ONNX Runtime on ``model.onnx``, with the
+preprocessing and thresholds of ``onnx.json`` — that path imports no torch. Both give the
+same maps (within one 8-bit step; tests/predict).
 
 **The operating point.** Training chooses a probability threshold per class on the
 validation split (``RUN/thresholds.json``; 0.5 for a run without one), because the loss's
@@ -19,6 +26,7 @@ exactly the pixels with ``p > t`` — the run's operating point, with no thresho
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -27,34 +35,86 @@ import numpy as np
 
 from paintlabel.errors import PaintlabelError
 from paintlabel.grasp.inputs import Camera, Observation
+from paintlabel.predict.backends import OnnxNetwork, TorchNetwork, torch_importable
+from paintlabel.predict.model_folder import (
+    MODEL_FILE,
+    MODEL_JSON,
+    is_model_folder,
+    read_model_json,
+    read_thresholds,
+)
+from paintlabel.train.config import Preprocess
+from paintlabel.train.preprocess import prepare_depth, to_native
 from schemas.labels import MASK_CLASSES
+
+Backend = Literal["auto", "torch", "onnxruntime"]
 
 
 @dataclass(frozen=True, eq=False)
 class Segmenter:
     """A trained network, the preprocessing it was trained with and its operating point
-    (from a run folder)."""
+    (from a run folder or a model folder)."""
 
-    model: object  # torch.nn.Module ready for inference (batch norm folded)
-    config: object  # paintlabel.train.TrainConfig of the run
+    # (H', W') prepared depth -> (3, H', W') probabilities (paintlabel.predict.backends)
+    network: Callable[[np.ndarray], np.ndarray]
+    preprocess: Preprocess
+    input_shape: tuple[int, int]  # (H', W') the network takes
     device: str = "cpu"
-    # probability threshold per class: the run's thresholds.json, else 0.5 each
+    # probability threshold per class: the run's thresholds.json (or onnx.json's), else 0.5
     thresholds: dict = field(default_factory=lambda: dict.fromkeys(MASK_CLASSES, 0.5))
-    thresholds_chosen: bool = False  # False: the run has no thresholds.json (0.5 each)
+    thresholds_chosen: bool = False  # False: no operating point was chosen (0.5 each)
+    backend: Literal["torch", "onnxruntime"] = "torch"
+    path: Path | None = None  # the folder it was loaded from
+    config: object | None = None  # paintlabel.train.TrainConfig of the run (torch only)
 
     @property
-    def input_shape(self) -> tuple[int, int]:
-        return tuple(self.model.input_shape)
+    def model(self):
+        """The torch module (batch norm folded) or the ONNX Runtime session."""
+        return self.network.model
 
 
-def load_segmenter(run: Path, device: Literal["cpu", "cuda"] = "cpu") -> Segmenter:
-    """The best weights of a ``paintlabel train`` run folder and its thresholds;
-    PaintlabelError if it is not one."""
+def load_segmenter(path: Path, device: Literal["cpu", "cuda"] = "cpu",
+                   backend: Backend = "auto") -> Segmenter:
+    """The network of a run folder or a model folder and its thresholds; PaintlabelError if
+    ``path`` is neither. ``backend="auto"``: PyTorch for a folder with ``model.pt`` when torch
+    imports, else ONNX Runtime on ``model.onnx`` (with ``onnx.json``)."""
+    path = Path(path)
+    if backend not in ("auto", "torch", "onnxruntime"):
+        raise PaintlabelError(f"backend must be auto, torch or onnxruntime (got {backend!r})")
+    if not path.is_dir():
+        raise PaintlabelError("no such model: not a run folder (paintlabel train) or a model "
+                              f"folder ({MODEL_FILE} and {MODEL_JSON})", path)
+    has_weights = (path / "model.pt").is_file()
+    if backend == "auto":
+        backend = "torch" if has_weights and torch_importable() else "onnxruntime"
+    if backend == "torch":
+        return _torch_segmenter(path, device)
+    if not is_model_folder(path):
+        if has_weights:
+            raise PaintlabelError(
+                f"this run folder has no {MODEL_FILE} and {MODEL_JSON}, and its model.pt needs "
+                "PyTorch: pip install 'paintlabel[train]', or run 'paintlabel export' on it "
+                "where PyTorch is installed", path)
+        raise PaintlabelError(f"not a run folder (no model.pt) or a model folder (no "
+                              f"{MODEL_FILE} with {MODEL_JSON})", path)
+    spec = read_model_json(path)
+    thresholds, chosen = spec.thresholds, spec.thresholds_chosen
+    if (path / "thresholds.json").is_file():  # a run folder: its operating point, as torch
+        thresholds, chosen = read_thresholds(path)
+    network = OnnxNetwork(path / MODEL_FILE, spec.input, spec.output, spec.input_shape, device)
+    return Segmenter(network, spec.preprocess, spec.input_shape, device, thresholds, chosen,
+                     "onnxruntime", path)
+
+
+def _torch_segmenter(path: Path, device: str) -> Segmenter:
+    if not torch_importable():
+        raise PaintlabelError("the torch backend needs PyTorch: pip install 'paintlabel[train]'")
     from paintlabel.train.run_folder import load_run, load_thresholds
 
-    model, config = load_run(run, device)
-    thresholds, chosen = load_thresholds(run)
-    return Segmenter(model, config, device, thresholds, chosen)
+    model, config = load_run(path, device)
+    thresholds, chosen = load_thresholds(path)
+    return Segmenter(TorchNetwork(model, device), config.preprocess, tuple(model.input_shape),
+                     device, thresholds, chosen, "torch", path, config)
 
 
 def probabilities(segmenter: Segmenter, depth_mm: np.ndarray, name: str = "depth"
@@ -62,20 +122,13 @@ def probabilities(segmenter: Segmenter, depth_mm: np.ndarray, name: str = "depth
     """(3, H, W) float32 probabilities (corner, outer edge, inner edge) in the depth
     image's own frame; PaintlabelError if the image does not give the network's input
     size."""
-    from paintlabel.train.evaluate import batch_probabilities
-    from paintlabel.train.preprocess import prepare_depth, to_native
-
-    pre = segmenter.config.preprocess
+    pre = segmenter.preprocess
     x = prepare_depth(depth_mm, pre)
-    if tuple(x.shape) != segmenter.input_shape:
+    if tuple(x.shape) != tuple(segmenter.input_shape):
         raise PaintlabelError(f"depth image {name} is {depth_mm.shape[1]}x{depth_mm.shape[0]}: "
-                              f"the network expects input {segmenter.input_shape} after its "
-                              "crop and stride")
-    network = batch_probabilities(segmenter.model, x, segmenter.device)
-    top, left, height, width = segmenter.model.output_window(*x.shape)
-    full = np.zeros((3, *x.shape), np.float32)
-    full[:, top:top + height, left:left + width] = network
-    return np.clip(to_native(full, depth_mm.shape, pre), 0, 1)
+                              f"the network expects input {tuple(segmenter.input_shape)} after "
+                              "its crop and stride")
+    return np.clip(to_native(segmenter.network(x), depth_mm.shape, pre), 0, 1)
 
 
 def to_uint8(probability: np.ndarray) -> np.ndarray:

@@ -1,12 +1,16 @@
-"""``paintlabel predict RUN INPUT --out DIR``: the segmenter on new depth, and its grasps.
+"""``paintlabel predict INPUT [--model MODEL] --out DIR``: the segmenter on new depth, and its
+grasps.
 
-INPUT is a ``frames/2`` folder, a ``labels/1`` dataset, an Azure Kinect recording (.mkv) or
-one 16-bit depth PNG. Per capture DIR gets ``NAME.corner.png``, ``NAME.outer_edge.png``,
+MODEL is a run folder or a model folder (``model.onnx`` + ``onnx.json``: ONNX Runtime, no
+PyTorch needed), by default the model shipped in :mod:`paintlabel.models`. INPUT is a
+``frames/2`` folder, a ``labels/1`` dataset, an Azure Kinect recording (.mkv) or one 16-bit
+depth PNG. Per capture DIR gets ``NAME.corner.png``, ``NAME.outer_edge.png``,
 ``NAME.inner_edge.png`` (8-bit probabilities in the full depth frame, 0 outside the
-network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice at the run's
-operating point: the thresholds of ``RUN/thresholds.json``, 0.5 for a run without one) and
-``NAME.overlay.png`` (the Fig. 1-style figure, regions at the same thresholds);
-``predictions.jsonl`` lists them all and ``predict.json`` says which thresholds were used.
+network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice at the model's
+operating point: the thresholds of ``thresholds.json`` or ``onnx.json``, 0.5 for a model
+without them) and ``NAME.overlay.png`` (the Fig. 1-style figure, regions at the same
+thresholds); ``predictions.jsonl`` lists them all and ``predict.json`` says which model,
+backend and thresholds were used.
 """
 
 from __future__ import annotations
@@ -36,13 +40,16 @@ class PredictSummary:
     seconds: float = 0.0
     thresholds: dict = field(default_factory=dict)
     thresholds_chosen: bool = False
+    model: Path | None = None
+    backend: str = ""
 
     def line(self) -> str:
         at = ", ".join(f"{name} {value:.3f}" for name, value in self.thresholds.items())
         source = ("chosen on validation" if self.thresholds_chosen else
-                  "the default: the run has no thresholds.json")
+                  "the default: the model has no chosen thresholds")
         return (f"predicted {self.captures} captures ({self.grasps} with a grasp) to "
-                f"{self.out} in {self.seconds:.1f} s at thresholds {at} ({source})")
+                f"{self.out} in {self.seconds:.1f} s with {self.model} ({self.backend}) at "
+                f"thresholds {at} ({source})")
 
 
 def depth_images(source: Path) -> Iterator[tuple[str, np.ndarray]]:
@@ -89,15 +96,30 @@ def _recording_depth(path: Path) -> Iterator[tuple[str, np.ndarray]]:
                 yield f"{path.stem}-{capture.index:06d}", np.asarray(depth, np.uint16)
 
 
+def _thresholds_from(model: Path, chosen: bool) -> str:
+    """predict.json's ``thresholds_from``: the run's thresholds.json, the model folder's
+    onnx.json, or ``default`` (0.5 each)."""
+    if not chosen:
+        return "default"
+    return "thresholds.json" if (model / "thresholds.json").is_file() else "onnx.json"
+
+
 def predict(config: PredictConfig) -> PredictSummary:
     from paintlabel.grasp import run_method
     from paintlabel.grasp.figure import grasp_figure
 
     config.validate()
-    segmenter = load_segmenter(config.run, config.device)
+    if config.model is None:
+        from paintlabel.models import default_model
+
+        model = default_model()
+    else:
+        model = Path(config.model)
+    segmenter = load_segmenter(model, config.device)
     started = time.perf_counter()
     summary = PredictSummary(out=Path(config.out), thresholds=dict(segmenter.thresholds),
-                             thresholds_chosen=segmenter.thresholds_chosen)
+                             thresholds_chosen=segmenter.thresholds_chosen, model=model,
+                             backend=segmenter.backend)
     images = depth_images(config.source)
     first = next(images, None)
     if first is None:
@@ -146,8 +168,9 @@ def predict(config: PredictConfig) -> PredictSummary:
                 rerun.image("overlay", figure)
         (staging / "predictions.jsonl").write_text("\n".join(lines) + "\n")
         (staging / "predict.json").write_text(json.dumps({
-            "run": str(config.run), "thresholds": summary.thresholds,
-            "thresholds_from": "thresholds.json" if summary.thresholds_chosen else "default",
+            "model": str(model), "backend": segmenter.backend,
+            "thresholds": summary.thresholds,
+            "thresholds_from": _thresholds_from(model, summary.thresholds_chosen),
             "captures": summary.captures, "grasps": summary.grasps}, indent=2) + "\n")
     if rerun is not None:
         rerun.close()

@@ -1,4 +1,6 @@
-"""``paintlabel export RUN``: the run's best weights as ``RUN/model.onnx``."""
+"""``paintlabel export RUN``: the run's best weights as ``RUN/model.onnx`` and ``RUN/onnx.json``:
+the run folder is then a model folder too (docs/contracts.md), which ``predict`` runs in ONNX
+Runtime where PyTorch is absent."""
 
 from __future__ import annotations
 
@@ -20,9 +22,11 @@ def export_onnx(run: Path) -> Path:
         torch.onnx.export(model, (example,), temporary, input_names=["depth"],
                           output_names=["logits"], opset_version=17, dynamo=False,
                           dynamic_axes={"depth": {0: "batch"}, "logits": {0: "batch"}})
-    thresholds, _ = load_thresholds(run)  # on sigmoid(logits); 0.5 for a run without them
+    thresholds, chosen = load_thresholds(run)  # on sigmoid(logits); 0.5 for a run without
+    # format: the model folder's (paintlabel.predict.model_folder reads it without torch)
     atomic_write_bytes(Path(run) / "onnx.json", (json.dumps(
-        {"input": "depth", "shape": [1, 1, *shape], "output": "logits",
-         "preprocess": config.to_dict()["preprocess"], "thresholds": thresholds},
+        {"format": 1, "input": "depth", "shape": [1, 1, *shape], "output": "logits",
+         "preprocess": config.to_dict()["preprocess"], "thresholds": thresholds,
+         "thresholds_from": "thresholds.json" if chosen else "default"},
         indent=2) + "\n").encode())
     return target

@@ -63,4 +63,4 @@ def test_extract_takes_its_recording_from_the_file_and_typed_options_win(make_re
 def test_a_command_without_its_input_says_where_to_give_it(tmp_path):
     assert_clean_error(run_cli("extract"), "no recording given")
     assert_clean_error(run_cli("export"), "no run given")
-    assert_clean_error(run_cli("predict"), "no run given")
+    assert_clean_error(run_cli("predict"), "no source given", "INPUT argument")

@@ -10,8 +10,9 @@ import pytest
 pytest.importorskip("torch")
 
 
-@pytest.fixture(scope="package")
-def tiny_dataset(tmp_path_factory) -> Path:
+def make_tiny_dataset(root: Path) -> Path:
+    """A labels/1 dataset of one synthetic 36-capture recording under ``root`` (frames in
+    ``root/frames/tiny``, the recording in ``root/recordings/tiny.mkv``)."""
     from paintlabel.extract import ExtractConfig, extract
     from paintlabel.k4a.mkv_writer import RecordingLayout
     from paintlabel.label import LabelConfig, SplitRule, label
@@ -21,7 +22,6 @@ def tiny_dataset(tmp_path_factory) -> Path:
         write_synthetic_recording,
     )
 
-    root = tmp_path_factory.mktemp("train-ws")
     layout = RecordingLayout(calibration=default_calibration_text(),
                              depth_mode="NFOV_2X2BINNED")
     recording = write_synthetic_recording(root / "recordings" / "tiny.mkv",
@@ -31,6 +31,11 @@ def tiny_dataset(tmp_path_factory) -> Path:
     label(LabelConfig(frames=[root / "frames"], out=out, paint="sim", progress=False,
                       split=SplitRule(block_seconds=0.1, guard_seconds=0.0)))
     return out
+
+
+@pytest.fixture(scope="package")
+def tiny_dataset(tmp_path_factory) -> Path:
+    return make_tiny_dataset(tmp_path_factory.mktemp("train-ws"))
 
 
 def tiny_config(dataset: Path, out: Path, **changes):

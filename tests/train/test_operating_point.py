@@ -210,7 +210,7 @@ def test_segment_and_predict_select_at_the_runs_thresholds(run, tiny_dataset, tm
     records = {}
     for name, run_dir, values in (("high", strict, high), ("low", loose, low)):
         target = tmp_path / f"pred-{name}"
-        summary = predict(PredictConfig(run=run_dir, source=frames, out=target,
+        summary = predict(PredictConfig(model=run_dir, source=frames, out=target,
                                         progress=False))
         used = json.loads((target / "predict.json").read_text())
         assert used["thresholds"] == values and used["thresholds_from"] == "thresholds.json"
@@ -238,7 +238,7 @@ def test_a_run_without_thresholds_predicts_at_one_half(run, tiny_dataset, tmp_pa
     for c, mask in enumerate((observation.corner, observation.outer, observation.inner)):
         assert np.array_equal(binary(mask), p[c] > 0.5)
     target = tmp_path / "pred"
-    predict(PredictConfig(run=old, source=frames, out=target, progress=False))
+    predict(PredictConfig(model=old, source=frames, out=target, progress=False))
     used = json.loads((target / "predict.json").read_text())
     assert used["thresholds"] == dict.fromkeys(MASK_CLASSES, 0.5)
     assert used["thresholds_from"] == "default"
@@ -251,5 +251,5 @@ def test_a_bad_thresholds_file_is_one_clear_line(run, tmp_path):
     bad = copy_run(out, tmp_path, {"outer_edge": 1.5})
     png = tmp_path / "one.png"
     png.write_bytes(encode_png(np.full((288, 320), 700, np.uint16)))
-    assert_clean_error(run_cli("predict", bad, png, "--out", tmp_path / "p"),
+    assert_clean_error(run_cli("predict", png, "--model", bad, "--out", tmp_path / "p"),
                        "'outer_edge': must be a probability in (0, 1)")

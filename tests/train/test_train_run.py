@@ -69,7 +69,7 @@ def test_predict_on_frames_labels_recordings_and_a_png(run, tiny_dataset, tmp_pa
     for source, count in ((frames, 36), (tiny_dataset, None),
                           (workspace / "recordings" / "tiny.mkv", 36), (png, 1)):
         target = tmp_path / f"pred-{source.name}"
-        result = run_cli("predict", out, source, "--out", target)
+        result = run_cli("predict", source, "--model", out, "--out", target)
         assert result.returncode == 0, result.stderr
         lines = (target / "predictions.jsonl").read_text().splitlines()
         assert count is None or len(lines) == count
@@ -84,17 +84,18 @@ def test_bad_input_is_one_clear_line(run, tiny_dataset, tmp_path):
     assert_clean_error(run_cli("train", tmp_path, "--out", tmp_path / "r"), "labels/1")
     wrong = tmp_path / "wrong.png"
     wrong.write_bytes(encode_png(np.zeros((10, 12), np.uint16)))
+    # the old form 'predict RUN INPUT' (= 'predict INPUT --model RUN') still works
     assert_clean_error(run_cli("predict", out, wrong, "--out", tmp_path / "p"),
                        "network expects input")
     rgb = tmp_path / "rgb.png"
     rgb.write_bytes(encode_png(np.zeros((288, 320, 3), np.uint8)))
-    assert_clean_error(run_cli("predict", out, rgb, "--out", tmp_path / "q"),
+    assert_clean_error(run_cli("predict", rgb, "--model", out, "--out", tmp_path / "q"),
                        "not a 16-bit single-channel depth PNG")
     old = tmp_path / "old-run"
     old.mkdir()
     saved = torch.load(out / "model.pt", weights_only=False)
     torch.save({**saved, "format": 0}, old / "model.pt")
-    assert_clean_error(run_cli("predict", old, wrong, "--out", tmp_path / "s"),
+    assert_clean_error(run_cli("predict", wrong, "--model", old, "--out", tmp_path / "s"),
                        "another paintlabel version")
     assert_clean_error(run_cli("train", tiny_dataset, "--out", out), "--resume or --overwrite")
 
