@@ -10,20 +10,22 @@ reads it (and a run's ``thresholds.json``) with numpy and the standard library o
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from paintlabel.config import from_table
 from paintlabel.errors import PaintlabelError
 from paintlabel.train.config import Preprocess
+from paintlabel.train.operating_point import (
+    DEFAULT_THRESHOLD,
+    THRESHOLDS_FILE,
+    check_thresholds,
+)
 from schemas.labels import MASK_CLASSES
 
 MODEL_FILE = "model.onnx"
 MODEL_JSON = "onnx.json"
 MODEL_FORMAT = 1  # onnx.json's "format"; written by paintlabel export (absent before: 1)
-THRESHOLDS_FILE = "thresholds.json"  # a run folder's operating point (paintlabel train)
-DEFAULT_THRESHOLD = 0.5
 
 
 @dataclass(frozen=True)
@@ -41,36 +43,6 @@ class ModelSpec:
 def is_model_folder(path: Path) -> bool:
     path = Path(path)
     return (path / MODEL_FILE).is_file() and (path / MODEL_JSON).is_file()
-
-
-def check_thresholds(values: object, source: Path) -> dict[str, float]:
-    """{class: threshold} from a table holding one probability in (0, 1) per class."""
-    try:
-        values = {name: values[name] for name in MASK_CLASSES}  # type: ignore[index]
-    except (KeyError, TypeError) as exc:
-        raise PaintlabelError(f"no threshold for every class ({exc.__class__.__name__}: "
-                              f"{exc})", source) from None
-    for name, value in values.items():
-        if (isinstance(value, bool) or not isinstance(value, (int, float))
-                or not math.isfinite(value) or not 0 < value < 1):
-            raise PaintlabelError(f"key {name!r}: must be a probability in (0, 1) (got "
-                                  f"{value!r})", source)
-    return {name: float(value) for name, value in values.items()}
-
-
-def read_thresholds(folder: Path) -> tuple[dict[str, float], bool]:
-    """({class: threshold}, whether the folder has thresholds.json): a run folder's operating
-    point, read as :func:`paintlabel.train.run_folder.load_thresholds` reads it (0.5 each
-    without the file), but without importing PyTorch."""
-    path = Path(folder) / THRESHOLDS_FILE
-    if not path.is_file():
-        return dict.fromkeys(MASK_CLASSES, DEFAULT_THRESHOLD), False
-    try:
-        document = json.loads(path.read_text())
-    except ValueError as exc:
-        raise PaintlabelError(f"unreadable {THRESHOLDS_FILE} ({exc.__class__.__name__}: "
-                              f"{exc})", path) from None
-    return check_thresholds(document, path), True
 
 
 def read_model_json(folder: Path) -> ModelSpec:

@@ -41,9 +41,9 @@ from paintlabel.predict.model_folder import (
     MODEL_JSON,
     is_model_folder,
     read_model_json,
-    read_thresholds,
 )
 from paintlabel.train.config import Preprocess
+from paintlabel.train.operating_point import load_thresholds
 from paintlabel.train.preprocess import prepare_depth, to_native
 from schemas.labels import MASK_CLASSES
 
@@ -100,7 +100,7 @@ def load_segmenter(path: Path, device: Literal["cpu", "cuda"] = "cpu",
     spec = read_model_json(path)
     thresholds, chosen = spec.thresholds, spec.thresholds_chosen
     if (path / "thresholds.json").is_file():  # a run folder: its operating point, as torch
-        thresholds, chosen = read_thresholds(path)
+        thresholds, chosen = load_thresholds(path)
     network = OnnxNetwork(path / MODEL_FILE, spec.input, spec.output, spec.input_shape, device)
     return Segmenter(network, spec.preprocess, spec.input_shape, device, thresholds, chosen,
                      "onnxruntime", path)
@@ -109,7 +109,7 @@ def load_segmenter(path: Path, device: Literal["cpu", "cuda"] = "cpu",
 def _torch_segmenter(path: Path, device: str) -> Segmenter:
     if not torch_importable():
         raise PaintlabelError("the torch backend needs PyTorch: pip install 'paintlabel[train]'")
-    from paintlabel.train.run_folder import load_run, load_thresholds
+    from paintlabel.train.run_folder import load_run
 
     model, config = load_run(path, device)
     thresholds, chosen = load_thresholds(path)

@@ -10,7 +10,8 @@ from pathlib import Path
 import torch
 
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
-from paintlabel.train.run_folder import load_run, load_thresholds
+from paintlabel.train.operating_point import load_thresholds
+from paintlabel.train.run_folder import load_run
 
 
 def export_onnx(run: Path) -> Path:

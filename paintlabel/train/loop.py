@@ -31,7 +31,8 @@ from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
 from paintlabel.train.evaluate import class_loss, evaluate, score_best, target_window
 from paintlabel.train.export import export_onnx
 from paintlabel.train.metrics import CRITERION
-from paintlabel.train.run_folder import RUN_FORMAT, THRESHOLDS_FILE, thresholds_document
+from paintlabel.train.operating_point import THRESHOLDS_FILE, thresholds_document
+from paintlabel.train.run_folder import RUN_FORMAT
 from paintlabel.train.unet import build_model
 from schemas.labels import split_shards
 

@@ -6,8 +6,6 @@ the grasp evaluation read it through :func:`load_run`, so its format is known in
 
 from __future__ import annotations
 
-import json
-import math
 from pathlib import Path
 
 import torch
@@ -16,39 +14,8 @@ from paintlabel.errors import PaintlabelError
 from paintlabel.train.config import TrainConfig, from_dict
 from paintlabel.train.preprocess import input_shape
 from paintlabel.train.unet import build_model
-from schemas.labels import MASK_CLASSES
 
 RUN_FORMAT = 1  # run folders of another format are refused by --resume and predict
-THRESHOLDS_FILE = "thresholds.json"
-DEFAULT_THRESHOLD = 0.5  # a run without thresholds.json (trained before they were chosen)
-
-
-def thresholds_document(thresholds: dict[str, float], criterion: dict[str, str]) -> dict:
-    """thresholds.json's content: the operating point chosen on the validation split."""
-    return {**{name: thresholds[name] for name in MASK_CLASSES}, "chosen_on": "validation",
-            "criterion": criterion}
-
-
-def load_thresholds(run: Path) -> tuple[dict[str, float], bool]:
-    """({class: probability threshold}, whether the run has thresholds.json): a run trained
-    before the operating point was chosen is read at 0.5 for every class."""
-    path = Path(run) / THRESHOLDS_FILE
-    if not path.is_file():
-        return dict.fromkeys(MASK_CLASSES, DEFAULT_THRESHOLD), False
-    try:
-        document = json.loads(path.read_text())
-        values = {name: document[name] for name in MASK_CLASSES}
-    except (ValueError, KeyError, TypeError) as exc:
-        raise PaintlabelError(f"unreadable {THRESHOLDS_FILE} ({exc.__class__.__name__}: "
-                              f"{exc})", path) from None
-    for name, value in values.items():
-        if (isinstance(value, bool) or not isinstance(value, (int, float))
-                or not math.isfinite(value) or not 0 < value < 1):
-            raise PaintlabelError(f"key {name!r}: must be a probability in (0, 1) (got "
-                                  f"{value!r})", path)
-    return {name: float(value) for name, value in values.items()}, True
-
-
 def load_run(run: Path, device: str = "cpu") -> tuple[torch.nn.Module, TrainConfig]:
     """(model ready for inference, TrainConfig) of a run folder; PaintlabelError if it is
     not one."""
