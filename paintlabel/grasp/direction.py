@@ -1,4 +1,4 @@
-"""Grasp directions and their uncertainty (shared/DESIGN.md §3, the paper's §III-C).
+"""Grasp directions and their uncertainty (docs/algorithm.md, the paper's §III-C).
 
 For every outer-edge pixel p: the nearest inner-edge pixel q* (other than p), the unit
 direction (q* - p)/|q* - p| **with its sign** — it points from the edge into the cloth,

@@ -4,7 +4,14 @@ brute-force reference."""
 import numpy as np
 import pytest
 
-from paintlabel.grasp import directional_uncertainty, neighbours
+from paintlabel.grasp import (
+    directional_uncertainty,
+    grid_runs,
+    knn,
+    knn_annulus,
+    nearest,
+    neighbours,
+)
 from tests.grasp.reference import reference, reference_vectorized, tie_free
 from tests.grasp.shapes import SHAPES, small_pieces, thin_band
 
@@ -214,20 +221,20 @@ def test_every_path_of_the_k_nearest_search_is_exact(monkeypatch, setting):
     the nearest offsets first (as for a dense set) and leave the farther pixels, many or
     few, to the brackets; or never."""
     if setting.startswith("offsets"):
-        monkeypatch.setattr(neighbours, "_DENSE_FILL", 0.0)
-        monkeypatch.setattr(neighbours, "_DENSE_REACH", 7)
-        monkeypatch.setattr(neighbours, "_FEW", 0 if setting == "offsets first" else 10 ** 6)
+        monkeypatch.setattr(knn, "_DENSE_FILL", 0.0)
+        monkeypatch.setattr(knn, "_DENSE_REACH", 7)
+        monkeypatch.setattr(knn, "_FEW", 0 if setting == "offsets first" else 10 ** 6)
     elif setting == "no offsets":
-        monkeypatch.setattr(neighbours, "_DENSE_FILL", 2.0)
+        monkeypatch.setattr(knn, "_DENSE_FILL", 2.0)
     if setting == "guesses miss":
-        monkeypatch.setattr(neighbours, "GUESS_MARGINS", ((0.01, 0.0), (0.01, 0.0)))
+        monkeypatch.setattr(knn, "GUESS_MARGINS", ((0.01, 0.0), (0.01, 0.0)))
     elif setting == "always sort":
-        monkeypatch.setattr(neighbours, "WALK_RATIO", 0)
+        monkeypatch.setattr(knn_annulus, "WALK_RATIO", 0)
     elif setting == "always walk":
-        monkeypatch.setattr(neighbours, "WALK_RATIO", 1 << 40)
+        monkeypatch.setattr(knn_annulus, "WALK_RATIO", 1 << 40)
     elif setting == "levels":
-        monkeypatch.setattr(neighbours, "LEVELS", (9, 3))
-        monkeypatch.setattr(neighbours, "GUESS_MARGINS", ((0.8, 0.04), (0.3, 0.02)))
+        monkeypatch.setattr(knn, "LEVELS", (9, 3))
+        monkeypatch.setattr(knn, "GUESS_MARGINS", ((0.8, 0.04), (0.3, 0.02)))
     for band in (6, 1) if setting != "no offsets" else (8,):
         outer, inner = thin_band(band, seed=4, shape=(260, 280), radius=(50, 120))
         assert_equals_reference(outer, inner, k=100)
@@ -257,9 +264,9 @@ def test_the_fallbacks_for_large_sets_are_exact(monkeypatch, setting):
     """Counts as int32 (sets of 65 536 pixels or more) and keys sorted lexicographically
     (when (query, d², pixel) do not fit one int64), forced on an ordinary set."""
     if setting == "int32 counts":
-        monkeypatch.setattr(neighbours, "_UINT16_COUNTS", 0)
+        monkeypatch.setattr(grid_runs, "_UINT16_COUNTS", 0)
     else:
-        monkeypatch.setattr(neighbours, "_KEY_BITS", 0)
+        monkeypatch.setattr(knn_annulus, "_KEY_BITS", 0)
     outer, inner = thin_band(2, seed=5, shape=(220, 240), radius=(40, 100))
     assert_equals_reference(outer, inner, k=100)
 
@@ -296,7 +303,7 @@ def test_both_nearest_searches_and_far_queries(monkeypatch, ratio):
     """The row search and the distance transform (forced either way), on a dense band with a
     few outer pixels farther from the inner edge than the transform's offset table reaches
     (those fall back to the row search)."""
-    monkeypatch.setattr(neighbours, "TRANSFORM_RATIO", ratio)
+    monkeypatch.setattr(nearest, "TRANSFORM_RATIO", ratio)
     outer, inner = thin_band(8, seed=7, shape=(420, 440), radius=(50, 90))
     outer[5, 5:12] = True
     outer[414, 430:436] = True
