@@ -21,20 +21,16 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import REPO, cli  # noqa: E402
+from common import REPO, cli, simulate_into  # noqa: E402
 
 SEEDS = {"all": 300, "on_table": 301, "heldout": 302}
 
 
 def make_dataset(work: Path, name: str, keep: str, seed: int, seconds: float) -> Path:
     workspace = work / name
-    mkv = workspace / "recordings" / f"sim{seed}.mkv"
     labels = workspace / "labels"
     if not (labels / "meta" / "info.json").is_file():
-        print(f"simulating {name} (--keep {keep}, seed {seed}, {seconds:.0f} s) ...", flush=True)
-        cli("simulate", "--seconds", str(seconds), "--seed", str(seed), "--keep", keep,
-            "--workers", "2", "--out", str(mkv), "--overwrite")
-        cli("extract", str(mkv), "--overwrite")
+        cli("extract", str(simulate_into(workspace, seed, seconds, keep)), "--overwrite")
         cli("label", str(workspace / "frames"), "--workers", "2", "--overwrite")
     return labels
 

@@ -26,7 +26,7 @@ import numpy as np
 import pyarrow.parquet as pq
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import cli  # noqa: E402
+from common import cli, simulate_into  # noqa: E402
 
 
 def distribution(truth_files: list[Path]) -> dict:
@@ -60,10 +60,7 @@ def main() -> None:
         workspace = args.work / mode
         truths, started = [], time.perf_counter()
         for seed in range(args.first_seed, args.first_seed + args.recordings):
-            mkv = workspace / "recordings" / f"sim{seed}.mkv"
-            if not mkv.is_file():
-                cli("simulate", "--seconds", str(args.seconds), "--seed", str(seed), "--keep",
-                    mode, "--workers", str(args.workers), "--out", str(mkv), "--overwrite")
+            mkv = simulate_into(workspace, seed, args.seconds, mode, args.workers)
             truths.append(mkv.with_suffix(".truth.parquet"))
         seconds = time.perf_counter() - started
         figures = distribution(truths)

@@ -14,14 +14,23 @@ def cli(*args: str) -> None:
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
+def simulate_into(workspace: Path, seed: int, seconds: float, keep: str = "all",
+                  workers: int = 2) -> Path:
+    """``<workspace>/recordings/sim<seed>.mkv``, a 5 fps ``paintlabel simulate`` recording
+    (simulated once: same seed and settings, same bytes)."""
+    mkv = workspace / "recordings" / f"sim{seed}.mkv"
+    if not mkv.is_file():
+        print(f"simulating seed {seed} ({seconds:.0f} s at 5 fps, --keep {keep}) ...",
+              flush=True)
+        cli("simulate", "--seconds", str(seconds), "--seed", str(seed), "--keep", keep,
+            "--workers", str(workers), "--out", str(mkv), "--overwrite")
+    return mkv
+
+
 def simulated_recording(work: Path, seed: int, seconds: float) -> tuple[Path, Path]:
     """(frames folder, truth file) of a 5 fps ``paintlabel simulate`` recording."""
-    name = f"sim{seed}"
-    mkv = work / f"seed{seed}" / "recordings" / f"{name}.mkv"
-    frames = work / f"seed{seed}" / "frames" / name
+    mkv = simulate_into(work / f"seed{seed}", seed, seconds)
+    frames = work / f"seed{seed}" / "frames" / mkv.stem
     if not frames.is_dir():
-        print(f"simulating seed {seed} ({seconds:.0f} s at 5 fps) ...", flush=True)
-        cli("simulate", "--seconds", str(seconds), "--seed", str(seed), "--workers", "2",
-            "--out", str(mkv), "--overwrite")
         cli("extract", str(mkv), "--out", str(frames), "--overwrite")
     return frames, mkv.with_suffix(".truth.parquet")
