@@ -25,10 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import REPO, cli, simulated_recording  # noqa: E402
+from common import REPO, canny_precision, cli, simulated_recording  # noqa: E402
 
 
 def latency() -> None:
@@ -68,33 +66,6 @@ def latency() -> None:
                 session.run(None, feed)
                 times.append(time.perf_counter() - started)
             print(f"ONNX Runtime, {threads} thread(s): {1e3 * statistics.median(times):.1f} ms")
-
-
-def canny_precision(dataset: Path, tolerance_px: int = 2) -> tuple[float, float]:
-    """Canny-Depth's edge pixels on the test split: the share within ``tolerance_px`` of a
-    true outer edge (the rest are folds, creases and noise), and of any true region."""
-    import cv2
-
-    from paintlabel.grasp.baselines import filled_depth
-    from paintlabel.grasp.dataset import read_capture, split_size
-    from paintlabel.grasp.inputs import Observation
-
-    on_edge = on_any = total = 0
-    kernel = np.ones((2 * tolerance_px + 1, 2 * tolerance_px + 1), np.uint8)
-    for index in range(split_size(dataset, "test")):
-        observation = read_capture(dataset, "test", index).observation
-        depth = filled_depth(Observation(depth_mm=observation.depth_mm))
-        if isinstance(depth, str):
-            continue
-        blurred = cv2.GaussianBlur(depth, (3, 3), 0)
-        edges = cv2.Canny(np.clip(blurred * 255, 0, 255).astype(np.uint8), 0, 25) > 0
-        outer = cv2.dilate(observation.outer.astype(np.uint8), kernel) > 0
-        regions = cv2.dilate((observation.outer | observation.inner | observation.corner)
-                             .astype(np.uint8), kernel) > 0
-        total += int(edges.sum())
-        on_edge += int((edges & outer).sum())
-        on_any += int((edges & regions).sum())
-    return on_edge / max(total, 1), on_any / max(total, 1)
 
 
 def train_figures(args) -> None:

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import REPO, cli, simulate_into  # noqa: E402
+from common import REPO, cli, heldout_scores, simulate_into  # noqa: E402
 
 SEEDS = {"all": 300, "on_table": 301, "heldout": 302}
 
@@ -33,26 +33,6 @@ def make_dataset(work: Path, name: str, keep: str, seed: int, seconds: float) ->
         cli("extract", str(simulate_into(workspace, seed, seconds, keep)), "--overwrite")
         cli("label", str(workspace / "frames"), "--workers", "2", "--overwrite")
     return labels
-
-
-def heldout_scores(run: Path, dataset: Path) -> dict:
-    """The run on every capture of ``dataset``, at 0.5/0.6 and at the run's thresholds."""
-    from torch.utils.data import DataLoader
-
-    from paintlabel.train.data import LabelsDataset
-    from paintlabel.train.evaluate import accumulate
-    from paintlabel.train.operating_point import load_thresholds
-    from paintlabel.train.run_folder import load_run
-    from schemas.labels import split_shards
-
-    model, config = load_run(run)
-    thresholds, _ = load_thresholds(run)
-    splits, _ = split_shards(dataset)
-    shards = [shard for name in ("train", "validation", "test") for shard in splits[name]]
-    loader = DataLoader(LabelsDataset(shards, config.preprocess), batch_size=8)
-    metrics = accumulate(model, loader, "cpu", config.preprocess.stride,
-                         corner_thresholds=(0.5, thresholds["corner"]))
-    return metrics.result(thresholds)
 
 
 def main() -> None:

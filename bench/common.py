@@ -34,3 +34,59 @@ def simulated_recording(work: Path, seed: int, seconds: float) -> tuple[Path, Pa
     if not frames.is_dir():
         cli("extract", str(mkv), "--out", str(frames), "--overwrite")
     return frames, mkv.with_suffix(".truth.parquet")
+
+
+def every_split(dataset: Path) -> list[Path]:
+    """The shards of every split of a labels/1 dataset: a held-out recording is all test."""
+    from schemas.labels import split_shards
+
+    splits, _ = split_shards(dataset)
+    return [shard for name in ("train", "validation", "test") for shard in splits[name]]
+
+
+def heldout_scores(run: Path, dataset: Path) -> dict:
+    """A run (or a model folder's run) on every capture of ``dataset``, at 0.5/0.6 and at
+    the run's own thresholds (chosen on its validation split)."""
+    from torch.utils.data import DataLoader
+
+    from paintlabel.train.data import LabelsDataset
+    from paintlabel.train.evaluate import accumulate
+    from paintlabel.train.operating_point import load_thresholds
+    from paintlabel.train.run_folder import load_run
+
+    model, config = load_run(run)
+    thresholds, _ = load_thresholds(run)
+    loader = DataLoader(LabelsDataset(every_split(dataset), config.preprocess), batch_size=8)
+    metrics = accumulate(model, loader, "cpu", config.preprocess.stride,
+                         corner_thresholds=(0.5, thresholds["corner"]))
+    return metrics.result(thresholds)
+
+
+def canny_precision(dataset: Path, splits=("test",), tolerance_px: int = 2
+                    ) -> tuple[float, float]:
+    """Canny-Depth's edge pixels on ``splits``: the share within ``tolerance_px`` of a true
+    outer edge (the rest are folds, creases and noise), and of any true region."""
+    import cv2
+    import numpy as np
+
+    from paintlabel.grasp.baselines import filled_depth
+    from paintlabel.grasp.dataset import read_capture, split_size
+    from paintlabel.grasp.inputs import Observation
+
+    on_edge = on_any = total = 0
+    kernel = np.ones((2 * tolerance_px + 1, 2 * tolerance_px + 1), np.uint8)
+    for split in splits:
+        for index in range(split_size(dataset, split)):
+            observation = read_capture(dataset, split, index).observation
+            depth = filled_depth(Observation(depth_mm=observation.depth_mm))
+            if isinstance(depth, str):
+                continue
+            blurred = cv2.GaussianBlur(depth, (3, 3), 0)
+            edges = cv2.Canny(np.clip(blurred * 255, 0, 255).astype(np.uint8), 0, 25) > 0
+            outer = cv2.dilate(observation.outer.astype(np.uint8), kernel) > 0
+            regions = cv2.dilate((observation.outer | observation.inner | observation.corner)
+                                 .astype(np.uint8), kernel) > 0
+            total += int(edges.sum())
+            on_edge += int((edges & outer).sum())
+            on_any += int((edges & regions).sum())
+    return on_edge / max(total, 1), on_any / max(total, 1)

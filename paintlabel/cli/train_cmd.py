@@ -17,7 +17,8 @@ _DEFAULT = TrainConfig()
 # options that set a setting of a nested table, or under another name
 _NESTED = {"width": "network.base_channels", "depth": "network.depth",
            "crop": "preprocess.crop", "stride": "preprocess.stride", "lr": "learning_rate",
-           "lr_step": "lr_step_epochs", "no_augment": "augment"}
+           "lr_step": "lr_step_epochs", "no_augment": "augment",
+           "normalize": "preprocess.normalize"}
 
 
 def register(app: typer.Typer) -> None:
@@ -52,16 +53,36 @@ def train_command(
                                    help="A labels/1 dataset (paintlabel label)."),
     out: Path | None = typer.Option(None, "--out", "-o",
                                     help="Run folder (default: <workspace>/runs/<preset>)."),
-    preset: Literal["authors", "paper"] = typer.Option(
-        _DEFAULT.preset, help="'authors' (16..256, same padding) or 'paper' (64..1024, "
-                              "unpadded, input mirror-padded for a full-size output: ~25x "
-                              "the compute): the defaults that --config and options refine."),
+    preset: Literal["cpu", "authors", "paper"] = typer.Option(
+        _DEFAULT.preset, help="'cpu' (the authors' network with the recipe measured to learn "
+                              "fastest on a CPU: height input, one-cycle LR, BCE + Dice, "
+                              "bf16), 'authors' (16..256, same padding, StepLR) or 'paper' "
+                              "(64..1024, unpadded, input mirror-padded for a full-size "
+                              "output: ~25x the compute): the defaults that --config and "
+                              "options refine."),
     epochs: int = typer.Option(_DEFAULT.epochs, help="Epochs."),
     batch_size: int = typer.Option(_DEFAULT.batch_size, help="Batch size."),
     lr: float = typer.Option(_DEFAULT.learning_rate,
-                             help="Adam learning rate (authors 1e-3, paper 1e-5)."),
+                             help="Learning rate: the peak of onecycle/cosine (authors 1e-3, "
+                                  "paper 1e-5)."),
+    lr_schedule: Literal["step", "onecycle", "cosine"] = typer.Option(
+        _DEFAULT.lr_schedule, help="step (StepLR per epoch), onecycle or cosine (per batch, "
+                                   "over the whole run)."),
     lr_step: int = typer.Option(_DEFAULT.lr_step_epochs, help="StepLR period in epochs."),
     lr_gamma: float = typer.Option(_DEFAULT.lr_gamma, help="StepLR factor."),
+    optimizer: Literal["adam", "adamw"] = typer.Option(_DEFAULT.optimizer, help="Optimiser."),
+    weight_decay: float = typer.Option(_DEFAULT.weight_decay, help="Weight decay."),
+    pos_weight: float = typer.Option(_DEFAULT.pos_weight,
+                                     help="BCE weight of the positive pixels (paper 20)."),
+    dice_weight: float = typer.Option(_DEFAULT.dice_weight,
+                                      help="Weight of a soft Dice term added to the BCE."),
+    precision: Literal["auto", "fp32", "bf16"] = typer.Option(
+        _DEFAULT.precision, help="auto (fp16 autocast on CUDA, fp32 on CPU), fp32 or bf16 "
+                                 "autocast."),
+    compile: bool = typer.Option(False, "--compile", help="torch.compile the network."),
+    normalize: Literal["minmax", "height"] = typer.Option(
+        _DEFAULT.preprocess.normalize, help="Input: minmax per image (authors) or height "
+                                            "above the table."),
     width: int = typer.Option(_DEFAULT.network.base_channels,
                               help="Channels of the first level (authors 16, paper 64)."),
     depth: int = typer.Option(_DEFAULT.network.depth, help="Down/up steps."),
@@ -83,7 +104,7 @@ def train_command(
     """Train the cloth-region U-Net on depth alone (torchrun runs it distributed)."""
     _need_torch()
     from paintlabel.config import from_table, override, read_config_file
-    from paintlabel.train.config import preset_config
+    from paintlabel.train.config import PRESETS, preset_config
     from paintlabel.train.loop import train
 
     table = read_config_file(config_file) if config_file is not None else {}
@@ -92,9 +113,9 @@ def train_command(
     # the preset (typed, else the file's, else the default) gives the defaults, the file
     # refines them, the typed options win
     name = typed.get("preset", table.get("preset", _DEFAULT.preset))
-    if name not in ("authors", "paper"):
-        raise PaintlabelError(f"key 'preset': must be 'authors' or 'paper' (got {name!r})",
-                              config_file)
+    if name not in PRESETS:
+        raise PaintlabelError(f"key 'preset': must be one of {', '.join(PRESETS)} (got "
+                              f"{name!r})", config_file)
     config = override(from_table(TrainConfig, table, config_file, preset_config(name)), typed)
     summary = train(config)
     if int(os.environ.get("RANK", "0")) == 0:

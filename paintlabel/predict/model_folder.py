@@ -15,7 +15,7 @@ from pathlib import Path
 
 from paintlabel.config import from_table
 from paintlabel.errors import PaintlabelError
-from paintlabel.train.config import Preprocess
+from paintlabel.train.config import Preprocess, saved_preprocess
 from paintlabel.train.operating_point import (
     DEFAULT_THRESHOLD,
     THRESHOLDS_FILE,
@@ -73,7 +73,8 @@ def read_model_json(folder: Path) -> ModelSpec:
     if "preprocess" not in document:
         raise PaintlabelError("key 'preprocess': missing (the crop and stride the network "
                               "was trained with)", path)
-    preprocess = from_table(Preprocess, document["preprocess"], path, prefix="preprocess.")
+    preprocess = from_table(Preprocess, saved_preprocess(document["preprocess"]), path,
+                            prefix="preprocess.")
     try:
         preprocess.validate()
     except PaintlabelError as exc:

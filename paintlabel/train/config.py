@@ -1,5 +1,8 @@
 """Settings of the segmenter: network, preprocessing and training, with the presets.
 
+``cpu`` (the default, TrainConfig's own defaults) is the authors' network with the recipe
+that learned fastest on a 2-core CPU in docs/experiments.md: height-above-table input,
+one-cycle learning rate per batch, BCE plus a Dice term, bfloat16 autocast.
 ``authors`` is the network the authors released (channels 16..256, same padding, Adam 1e-3,
 StepLR(30, 0.5), 250 epochs); ``paper`` is what the paper's appendix describes (a U-Net of
 64..1024 channels with unpadded convolutions, Adam 1e-5). Every setting can be overridden
@@ -25,9 +28,16 @@ DEFAULT_CROP = (45, 65, 486, 510)  # top, left, height, width
 class Preprocess:
     crop: tuple[int, int, int, int] | None = DEFAULT_CROP  # None: the whole image
     stride: int = setting(2, ge=1)
+    # "minmax": each image min-max scaled to [0, 1] (the authors'); "height": height above
+    # the table in units of HEIGHT_SCALE_MM, the table taken as the crop's median depth (the
+    # cloth covers well under half the workspace) - a 2 mm step is the same input in every
+    # image, however high the cloth's highest fold
+    normalize: Literal["minmax", "height"] = "height"
 
     def validate(self) -> None:
         check_bounds(self)
+        if self.normalize not in ("minmax", "height"):
+            raise PaintlabelError(f"normalize must be minmax or height (got {self.normalize!r})")
         if self.crop is not None and (len(self.crop) != 4 or min(self.crop[2:]) < 16
                                       or min(self.crop[:2]) < 0):
             raise PaintlabelError(f"crop must be top, left, height, width with a size of at "
@@ -50,15 +60,22 @@ class NetworkConfig:
 class TrainConfig:
     dataset: Path = DEFAULT_LABELS
     out: Path | None = None  # default <workspace>/runs/<preset> (paintlabel.workspace)
-    preset: Literal["authors", "paper"] = "authors"
+    preset: Literal["cpu", "authors", "paper"] = "cpu"
     network: NetworkConfig = field(default_factory=NetworkConfig)
     preprocess: Preprocess = field(default_factory=Preprocess)
-    epochs: int = setting(250, ge=1)
     batch_size: int = setting(8, ge=1)
-    learning_rate: float = setting(1e-3, gt=0, flag="--lr")
+    epochs: int = setting(30, ge=1)
+    learning_rate: float = setting(3e-3, gt=0, flag="--lr")
     lr_step_epochs: int = setting(30, ge=1, flag="--lr-step")
     lr_gamma: float = setting(0.5, gt=0, flag="--lr-gamma")
+    # "step": StepLR per epoch (the authors'); "onecycle" / "cosine": per batch, over the run
+    lr_schedule: Literal["step", "onecycle", "cosine"] = "onecycle"
+    optimizer: Literal["adam", "adamw"] = "adam"
+    weight_decay: float = setting(0.0, ge=0)
     pos_weight: float = setting(20.0, gt=0)
+    dice_weight: float = setting(1.0, ge=0)  # + this times the soft Dice loss per class
+    precision: Literal["auto", "fp32", "bf16"] = "bf16"  # auto: fp16 autocast on CUDA only
+    compile: bool = False  # torch.compile the network for training
     augment: bool = True
     flip_probability: float = setting(0.5, ge=0, le=1)
     rotate_probability: float = setting(0.5, ge=0, le=1)
@@ -78,16 +95,29 @@ class TrainConfig:
         check_bounds(self)
         if self.device not in ("cpu", "cuda"):
             raise PaintlabelError(f"--device must be cpu or cuda (got {self.device!r})")
+        choices = {"lr_schedule": ("step", "onecycle", "cosine"),
+                   "optimizer": ("adam", "adamw"), "precision": ("auto", "fp32", "bf16")}
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise PaintlabelError(f"{name} must be one of {', '.join(allowed)} (got "
+                                      f"{getattr(self, name)!r})")
 
     def to_dict(self) -> dict:
         return to_table(self)
 
 
 PRESETS = {
-    "authors": dict(network=NetworkConfig(16, 4, "same"), learning_rate=1e-3, epochs=250,
-                    lr_step_epochs=30, lr_gamma=0.5, batch_size=8),
-    "paper": dict(network=NetworkConfig(64, 4, "valid"), learning_rate=1e-5, epochs=250,
-                  lr_step_epochs=30, lr_gamma=0.5, batch_size=8),
+    # the default (TrainConfig's own defaults): the recipe the measured experiments of
+    # docs/experiments.md chose for a 2-core CPU
+    "cpu": dict(),
+    # the authors' release and the paper's appendix, as they were: min-max input, Adam with
+    # StepLR(30, 0.5) per epoch, the BCE alone, float32 on the CPU
+    "authors": dict(network=NetworkConfig(16, 4, "same"), preprocess=Preprocess(
+        normalize="minmax"), learning_rate=1e-3, epochs=250, lr_schedule="step",
+        lr_step_epochs=30, lr_gamma=0.5, batch_size=8, dice_weight=0.0, precision="auto"),
+    "paper": dict(network=NetworkConfig(64, 4, "valid"), preprocess=Preprocess(
+        normalize="minmax"), learning_rate=1e-5, epochs=250, lr_schedule="step",
+        lr_step_epochs=30, lr_gamma=0.5, batch_size=8, dice_weight=0.0, precision="auto"),
 }
 
 
@@ -98,9 +128,25 @@ def preset_config(name: str, **overrides) -> TrainConfig:
     return TrainConfig(preset=name, **values)
 
 
+# settings added after run folders were first written, each with the value that does what a
+# folder written before it did (a saved config holds every setting there was)
+SAVED_BEFORE = {"lr_schedule": "step", "optimizer": "adam", "weight_decay": 0.0,
+                "dice_weight": 0.0, "precision": "auto", "compile": False}
+PREPROCESS_SAVED_BEFORE = {"normalize": "minmax"}
+
+
+def saved_preprocess(table: dict) -> dict:
+    """A saved preprocess table (a run's, a model folder's), completed as it was meant."""
+    return {**PREPROCESS_SAVED_BEFORE, **table} if isinstance(table, dict) else table
+
+
 def from_dict(body: dict, base: TrainConfig | None = None, source: str = "config") -> TrainConfig:
-    """A config from a table (a run's config.json, a user's file): the one config loader, so
-    unknown keys, wrong types and out-of-range values are refused naming the key."""
+    """The config a run saved (its config.json, model.pt, checkpoint): the one config loader,
+    so unknown keys, wrong types and out-of-range values are refused naming the key; a
+    setting the run predates gets the value it trained with (SAVED_BEFORE)."""
+    body = {**SAVED_BEFORE, **body}
+    if "preprocess" in body:
+        body["preprocess"] = saved_preprocess(body["preprocess"])
     return from_table(TrainConfig, body, source, base)
 
 

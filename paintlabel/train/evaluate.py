@@ -50,14 +50,6 @@ def score_best(model, evaluation: dict, device, stride: int,
             thresholds)
 
 
-def class_loss(logits: torch.Tensor, targets: torch.Tensor, pos_weight: float) -> torch.Tensor:
-    """Mean over the 3 classes of pixel-wise BCE with positive weight ``pos_weight``."""
-    weight = torch.full((logits.shape[1], 1, 1), pos_weight, device=logits.device)
-    per_pixel = torch.nn.functional.binary_cross_entropy_with_logits(
-        logits.float(), targets, pos_weight=weight, reduction="none")
-    return per_pixel.mean(dim=(0, 2, 3)).mean()
-
-
 def batch_probabilities(model, depth: np.ndarray, device) -> np.ndarray:
     """(3, H', W') probabilities for one prepared depth image."""
     model.eval()

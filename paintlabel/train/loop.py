@@ -25,10 +25,10 @@ from tqdm import tqdm
 from paintlabel import __version__, workspace
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
-from paintlabel.train import distributed
+from paintlabel.train import distributed, recipe
 from paintlabel.train.config import TrainConfig, from_dict
 from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
-from paintlabel.train.evaluate import class_loss, evaluate, score_best, target_window
+from paintlabel.train.evaluate import evaluate, score_best, target_window
 from paintlabel.train.export import export_onnx
 from paintlabel.train.metrics import CRITERION
 from paintlabel.train.operating_point import THRESHOLDS_FILE, thresholds_document
@@ -120,15 +120,16 @@ def train(config: TrainConfig) -> TrainSummary:
         torch.manual_seed(config.seed)
         np.random.seed(config.seed)
         model = build_model(config.network).to(device)
-        optimizer = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
-        schedule = torch.optim.lr_scheduler.StepLR(optimizer, config.lr_step_epochs,
-                                                   config.lr_gamma)
+        optimizer = recipe.build_optimizer(config, model.parameters())
+        train_set, sampler, train_loader, evaluation = _loaders(config, splits, state)
+        schedule = recipe.build_schedule(config, optimizer, len(train_loader))
         history, best_score, best_epoch, start_epoch = [], -1.0, -1, 0
         if config.resume and checkpoint_path.exists():
             saved = torch.load(checkpoint_path, map_location=device, weights_only=False)
             if saved.get("format") != RUN_FORMAT:
                 raise PaintlabelError("checkpoint from another paintlabel version",
                                       checkpoint_path)
+            recipe.check_resumable(config, saved, len(train_loader))
             model.load_state_dict(saved["model"])
             optimizer.load_state_dict(saved["optimizer"])
             schedule.load_state_dict(saved["schedule"])
@@ -140,8 +141,9 @@ def train(config: TrainConfig) -> TrainSummary:
         if state.enabled:
             model = torch.nn.parallel.DistributedDataParallel(
                 model, device_ids=None if config.device == "cpu" else [state.local_rank])
-        scaler = torch.amp.GradScaler("cuda", enabled=config.device == "cuda")
-        train_set, sampler, train_loader, evaluation = _loaders(config, splits, state)
+        if config.compile:
+            model = torch.compile(model)
+        scaler = torch.amp.GradScaler("cuda", enabled=recipe.uses_grad_scaler(config))
         rerun = None
         if state.main:
             from paintlabel.train.rerun_train import TrainRerun
@@ -163,20 +165,23 @@ def train(config: TrainConfig) -> TrainSummary:
                 loader_seconds += time.perf_counter() - waited
                 computed = time.perf_counter()
                 x, y = x.to(device), y.to(device)
-                with torch.autocast("cuda", enabled=config.device == "cuda"):
+                with recipe.autocast(config):
                     logits = model(x)
-                loss = class_loss(logits, target_window(model, y), config.pos_weight)
+                loss = recipe.segmentation_loss(logits, target_window(net, y), config)
                 optimizer.zero_grad(set_to_none=True)
                 scaler.scale(loss).backward()
                 scaler.step(optimizer)
                 scaler.update()
+                if recipe.per_batch(config):
+                    schedule.step()
                 losses.append(loss.item())
                 seen += x.shape[0] * state.world
                 compute_seconds += time.perf_counter() - computed
                 bar.set_postfix(loss=f"{losses[-1]:.4f}")
                 waited = time.perf_counter()
             bar.close()
-            schedule.step()
+            if not recipe.per_batch(config):
+                schedule.step()
             # the bare network: DDP's forward would sync buffers, and the processes' shares
             # of a split differ by one capture
             scores = evaluate(net, evaluation["validation"], device,
@@ -196,6 +201,7 @@ def train(config: TrainConfig) -> TrainSummary:
                 _atomic_save({"format": RUN_FORMAT, "model": net.state_dict(),
                               "optimizer": optimizer.state_dict(),
                               "schedule": schedule.state_dict(),
+                              "total_steps": recipe.total_steps(config, len(train_loader)),
                               "torch_rng": torch.get_rng_state(), "epoch": epoch + 1,
                               "history": history, "best_score": best_score,
                               "best_epoch": best_epoch}, checkpoint_path)

@@ -14,6 +14,9 @@ import numpy as np
 from paintlabel.errors import PaintlabelError
 from paintlabel.train.config import Preprocess
 
+# "height" input: 1.0 is this far above the table (a bunched cloth's folds stand 2-10 cm)
+HEIGHT_SCALE_MM = 50.0
+
 
 def _window(image: np.ndarray, pre: Preprocess) -> np.ndarray:
     if pre.crop is not None:
@@ -36,6 +39,10 @@ def prepare_depth(depth_mm: np.ndarray, pre: Preprocess) -> np.ndarray:
     valid = window > 0
     if not valid.any():
         return np.zeros(window.shape, np.float32)
+    if pre.normalize == "height":
+        table = float(np.median(window[valid]))
+        height = np.where(valid, table - window, 0.0) / HEIGHT_SCALE_MM
+        return height.astype(np.float32)
     window = np.where(valid, window, window[valid].max())
     low, high = float(window.min()), float(window.max())
     if high <= low:

@@ -39,7 +39,7 @@ def test_one_preprocessing_fills_holes_and_normalises():
     depth = np.full((40, 60), 700, np.uint16)
     depth[10:20, 10:30] = 650
     depth[0, 0] = 0  # a hole becomes the farthest depth, as the table around it
-    x = prepare_depth(depth, Preprocess(crop=None, stride=1))
+    x = prepare_depth(depth, Preprocess(crop=None, stride=1, normalize="minmax"))
     assert x.dtype == np.float32 and x.min() == 0 and x.max() == 1 and x[0, 0] == 1
     assert np.all(x[10:20, 10:30] == 0)
     assert np.all(prepare_depth(np.zeros((8, 8), np.uint16), Preprocess(None, 1)) == 0)

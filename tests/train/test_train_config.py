@@ -34,9 +34,10 @@ stride = 4
     assert config["seed"] == 7 and config["max_batches"] == 1 and config["loader_workers"] == 0
     assert config["network"] == {"base_channels": 4, "depth": 2, "padding": "same"}
     # typed on the command line: wins over the file
-    assert config["epochs"] == 2 and config["preprocess"] == {"crop": None, "stride": 4}
-    # from the preset, which neither changed
-    assert config["learning_rate"] == 1e-3 and config["lr_step_epochs"] == 30
+    assert config["epochs"] == 2 and config["preprocess"] == {"crop": None, "stride": 4,
+                                                              "normalize": "height"}
+    # from the default preset (cpu), which neither changed
+    assert config["learning_rate"] == 3e-3 and config["lr_schedule"] == "onecycle"
     history = json.loads((out / "metrics.json").read_text())["history"]
     assert [h["epoch"] for h in history] == [1, 2]
 

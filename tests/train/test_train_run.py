@@ -30,7 +30,8 @@ def test_the_run_folder_is_complete(run):
         assert "f1@20px" in metrics[split]["corner"]
     assert len(metrics["history"]) == 2 and summary.epochs_run == 2
     config = json.loads((out / "config.json").read_text())["config"]
-    assert config["preprocess"] == {"crop": None, "stride": 4} and config["pos_weight"] == 20
+    assert config["preprocess"] == {"crop": None, "stride": 4, "normalize": "height"}
+    assert config["pos_weight"] == 20
     assert 0 <= metrics["training"]["loader_share"] <= 1
 
 
