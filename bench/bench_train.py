@@ -1,10 +1,11 @@
 """Benchmark the segmenter (issue 6's figures).
 
-    python bench/bench_train.py latency
+    python bench/bench_train.py latency [--model paintlabel/models/NAME]
     python bench/bench_train.py train [--work DIR] [--seed 11] [--seconds 600] [--epochs 6]
 
-``latency``: the ``authors`` U-Net on one 243 x 255 input (the authors' 255 x 243 crop at
-stride 2), PyTorch and ONNX Runtime, on 1 and 2 CPU threads (median of 50 runs).
+``latency``: the segmenter on one 243 x 255 input (the authors' 255 x 243 crop at stride 2),
+PyTorch (float32 and bfloat16) and ONNX Runtime (``--model``: that model folder's
+``model.onnx``, e.g. the shipped one), on 1 and 2 CPU threads (median of 50 runs).
 
 ``train``: simulates a recording with a seed the label thresholds were not tuned on (10
 minutes at 5 fps by default), extracts and labels it (``--paint sim``), trains the
@@ -29,43 +30,61 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import REPO, canny_precision, cli, simulated_recording  # noqa: E402
 
 
-def latency() -> None:
+def _median_ms(call, runs: int = 50) -> float:
+    for _ in range(5):
+        call()
+    times = []
+    for _ in range(runs):
+        started = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - started)
+    return 1e3 * statistics.median(times)
+
+
+def latency(model_folder: Path | None = None) -> None:
+    """The segmenter on one input, median of 50 runs, 1 and 2 threads: PyTorch float32 and
+    bfloat16 autocast, and ONNX Runtime — the model folder's ``model.onnx`` (the shipped
+    model) if given, else a fresh ``cpu``-preset network (same shapes, same cost)."""
     import onnxruntime as ort
     import torch
 
-    from paintlabel.train.config import PRESETS
+    from paintlabel.train.config import TrainConfig
     from paintlabel.train.unet import build_model
 
-    model = build_model(PRESETS["authors"]["network"]).for_inference()  # as predict runs it
-    x = torch.rand(1, 1, 243, 255)
+    model = build_model(TrainConfig().network).for_inference()  # as predict runs it
+    shape = (243, 255)
+    if model_folder is not None:
+        shape = tuple(json.loads((model_folder / "onnx.json").read_text())["shape"][2:])
+    x = torch.rand(1, 1, *shape)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "m.onnx"
-        torch.onnx.export(model, (x,), path, input_names=["depth"], output_names=["logits"],
-                          opset_version=17, dynamo=False)
+        if model_folder is not None:
+            path = model_folder / "model.onnx"
+        else:
+            torch.onnx.export(model, (x,), path, input_names=["depth"],
+                              output_names=["logits"], opset_version=17, dynamo=False)
+        print(f"input 1 x 1 x {shape[0]} x {shape[1]}; ONNX model {path} "
+              f"({path.stat().st_size / 1e6:.1f} MB)")
         for threads in (1, 2):
             torch.set_num_threads(threads)
             with torch.inference_mode():
-                for _ in range(5):
-                    model(x)
-                times = []
-                for _ in range(50):
-                    started = time.perf_counter()
-                    model(x)
-                    times.append(time.perf_counter() - started)
-            print(f"PyTorch, {threads} thread(s): {1e3 * statistics.median(times):.1f} ms")
+                fp32 = _median_ms(lambda: model(x))
+
+                def bf16():
+                    with torch.autocast("cpu", dtype=torch.bfloat16):
+                        model(x)
+
+                half = _median_ms(bf16)
+            print(f"PyTorch, {threads} thread(s): {fp32:.1f} ms float32, {half:.1f} ms "
+                  "bfloat16 autocast")
             options = ort.SessionOptions()
             options.intra_op_num_threads = threads
             options.inter_op_num_threads = 1
             session = ort.InferenceSession(str(path), options)
-            feed = {"depth": x.numpy()}
-            for _ in range(5):
-                session.run(None, feed)
-            times = []
-            for _ in range(50):
-                started = time.perf_counter()
-                session.run(None, feed)
-                times.append(time.perf_counter() - started)
-            print(f"ONNX Runtime, {threads} thread(s): {1e3 * statistics.median(times):.1f} ms")
+            name = session.get_inputs()[0].name
+            feed = {name: x.numpy()}
+            onnx_ms = _median_ms(lambda s=session, f=feed: s.run(None, f))
+            print(f"ONNX Runtime, {threads} thread(s): {onnx_ms:.1f} ms")
 
 
 def train_figures(args) -> None:
@@ -109,10 +128,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("--seconds", type=float, default=600.0)
     parser.add_argument("--epochs", type=int, default=6)
+    parser.add_argument("--model", type=Path, default=None,
+                        help="latency: a model folder (model.onnx + onnx.json)")
     args = parser.parse_args()
     sys.path.insert(0, str(REPO))
     if args.what == "latency":
-        latency()
+        latency(args.model)
     else:
         train_figures(args)
 

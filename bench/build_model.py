@@ -1,0 +1,93 @@
+"""Rebuild the model shipped in ``paintlabel/models/`` from nothing (issue 11).
+
+    python bench/build_model.py [--work datasets/shipped] [--name sim-cloth-cpu]
+                                [--epochs 16] [--install]
+
+1. simulates the training recordings (``paintlabel simulate --keep on_table``, seeds
+   TRAIN_SEEDS, 60 s each at 5 fps: the cloth lying on the table after drops, as the robot
+   sees it) and one held-out recording (seed HELDOUT_SEED, never trained or tuned on);
+2. extracts and labels them (the recordings' own paint file, the default 4:1:1 split);
+3. trains the ``cpu`` preset (``paintlabel train --preset cpu --epochs N``);
+4. scores the run on every held-out capture at the thresholds it chose on validation, with
+   Canny-Depth's edge precision and the label/depth ceilings (bench_depth_ceiling.py) on the
+   same captures, into ``RUN/heldout.json``;
+5. with ``--install``, copies ``model.onnx``, ``onnx.json`` and ``heldout.json`` into
+   ``paintlabel/models/NAME/`` (MODEL_CARD.md there is written by hand from these figures).
+
+Every step is skipped when its output exists, so an interrupted build continues. Same seeds,
+same machine: the same recordings, labels and weights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_depth_ceiling import measure  # noqa: E402
+from common import REPO, canny_precision, cli, heldout_scores, simulate_into  # noqa: E402
+
+TRAIN_SEEDS = range(200, 208)
+HELDOUT_SEED = 900
+TRAIN_SECONDS, HELDOUT_SECONDS = 60.0, 40.0
+
+
+def dataset(workspace: Path, seeds, seconds: float) -> tuple[Path, list[Path]]:
+    """(labels folder, truth files) of simulated on-table recordings of ``seeds``."""
+    truths = []
+    for seed in seeds:
+        mkv = simulate_into(workspace, seed, seconds, "on_table")
+        frames = workspace / "frames" / mkv.stem
+        if not frames.is_dir():
+            cli("extract", str(mkv), "--out", str(frames), "--overwrite")
+        truths.append(mkv.with_suffix(".truth.parquet"))
+    labels = workspace / "labels"
+    if not (labels / "meta" / "info.json").is_file():
+        cli("label", str(workspace / "frames"), "--workers", "2", "--out", str(labels),
+            "--overwrite")
+    return labels, truths
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--work", type=Path, default=REPO / "datasets" / "shipped")
+    parser.add_argument("--name", default="sim-cloth-cpu")
+    parser.add_argument("--epochs", type=int, default=16)
+    parser.add_argument("--install", action="store_true")
+    args = parser.parse_args()
+    sys.path.insert(0, str(REPO))
+    train, _ = dataset(args.work / "train", TRAIN_SEEDS, TRAIN_SECONDS)
+    heldout, heldout_truths = dataset(args.work / "heldout", [HELDOUT_SEED], HELDOUT_SECONDS)
+    run = args.work / "runs" / "cpu"
+    if not (run / "metrics.json").is_file():
+        started = time.perf_counter()
+        cli("train", str(train), "--preset", "cpu", "--epochs", str(args.epochs), "--out",
+            str(run), "--resume" if (run / "checkpoint.pt").is_file() else "--overwrite")
+        print(f"trained in {time.perf_counter() - started:.0f} s", flush=True)
+    scores = heldout_scores(run, heldout)
+    canny, _ = canny_precision(heldout, ("train", "validation", "test"))
+    ceiling = measure(heldout, heldout_truths, stride=2)
+    document = {"heldout_seed": HELDOUT_SEED, "train_seeds": list(TRAIN_SEEDS),
+                "scores": scores, "canny_depth_edge_precision": canny, "ceiling": ceiling}
+    (run / "heldout.json").write_text(json.dumps(document, indent=2) + "\n")
+    for name in ("corner", "outer_edge", "inner_edge"):
+        s = scores[name]
+        print(f"held-out {name:11s} IoU@val {s['iou@val']:.3f} P {s['precision@val']:.3f} "
+              f"R {s['recall@val']:.3f} AP {s['average_precision']:.3f}")
+    print(f"held-out corner F1@20px {scores['corner']['f1@20px@val']:.3f}; Canny-Depth edge "
+          f"precision {canny:.3f}")
+    if args.install:
+        target = REPO / "paintlabel" / "models" / args.name
+        target.mkdir(parents=True, exist_ok=True)
+        for name in ("model.onnx", "onnx.json", "heldout.json"):
+            shutil.copyfile(run / name, target / name)
+        shutil.copyfile(run / "metrics.json", target / "metrics.json")
+        print(f"installed into {target}")
+
+
+if __name__ == "__main__":
+    main()
