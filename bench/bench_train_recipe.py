@@ -65,9 +65,6 @@ def main() -> None:
     parser.add_argument("--recipes", nargs="+", default=list(RECIPES), choices=list(RECIPES))
     args = parser.parse_args()
     sys.path.insert(0, str(REPO))
-    edge, _ = canny_precision(args.heldout, ("train", "validation", "test"))
-    print(f"Canny-Depth on {args.heldout}: {100 * edge:.1f} % of its edge pixels within 2 px "
-          "of a true outer edge", flush=True)
     print("| recipe | time | captures/s | validation mean IoU@0.5 | held-out corner IoU@val | "
           "outer IoU@val | inner IoU@val | outer P / R | inner P / R | corner F1@20px |")
     print("|---|---|---|---|---|---|---|---|---|---|", flush=True)
@@ -79,6 +76,9 @@ def main() -> None:
         if not (run / "metrics.json").is_file():
             cli("train", str(args.train), *options, "--out", str(run), "--overwrite")
         print(row(name, run, args.heldout), flush=True)
+    edge, _ = canny_precision(args.heldout, ("train", "validation", "test"))
+    print(f"Canny-Depth on {args.heldout}: {100 * edge:.1f} % of its edge pixels within 2 px "
+          "of a true outer edge", flush=True)
 
 
 if __name__ == "__main__":
