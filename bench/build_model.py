@@ -1,7 +1,7 @@
 """Rebuild the model shipped in ``paintlabel/models/`` from nothing (issue 11).
 
     python bench/build_model.py [--work datasets/shipped] [--name sim-cloth-cpu]
-                                [--epochs 16] [--install]
+                                [--epochs 24] [--install]
 
 1. simulates the training recordings (``paintlabel simulate --keep on_table``, seeds
    TRAIN_SEEDS, 60 s each at 5 fps: the cloth lying on the table after drops, as the robot
@@ -56,7 +56,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--work", type=Path, default=REPO / "datasets" / "shipped")
     parser.add_argument("--name", default="sim-cloth-cpu")
-    parser.add_argument("--epochs", type=int, default=16)
+    parser.add_argument("--epochs", type=int, default=24)
     parser.add_argument("--install", action="store_true")
     args = parser.parse_args()
     sys.path.insert(0, str(REPO))

@@ -64,7 +64,7 @@ class TrainConfig:
     network: NetworkConfig = field(default_factory=NetworkConfig)
     preprocess: Preprocess = field(default_factory=Preprocess)
     batch_size: int = setting(8, ge=1)
-    epochs: int = setting(16, ge=1)
+    epochs: int = setting(24, ge=1)
     learning_rate: float = setting(3e-3, gt=0, flag="--lr")
     lr_step_epochs: int = setting(30, ge=1, flag="--lr-step")
     lr_gamma: float = setting(0.5, gt=0, flag="--lr-gamma")
