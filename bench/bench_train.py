@@ -1,11 +1,15 @@
 """Benchmark the segmenter (issue 6's figures).
 
     python bench/bench_train.py latency [--model paintlabel/models/NAME]
+    python bench/bench_train.py step
     python bench/bench_train.py train [--work DIR] [--seed 11] [--seconds 600] [--epochs 6]
 
 ``latency``: the segmenter on one 243 x 255 input (the authors' 255 x 243 crop at stride 2),
 PyTorch (float32 and bfloat16) and ONNX Runtime (``--model``: that model folder's
 ``model.onnx``, e.g. the shipped one), on 1 and 2 CPU threads (median of 50 runs).
+
+``step``: seconds per training step on the CPU, float32 against bfloat16 autocast,
+channels-last and ``torch.compile`` (the recipe's precision choice).
 
 ``train``: simulates a recording with a seed the label thresholds were not tuned on (10
 minutes at 5 fps by default), extracts and labels it (``--paint sim``), trains the
@@ -87,6 +91,46 @@ def latency(model_folder: Path | None = None) -> None:
             print(f"ONNX Runtime, {threads} thread(s): {onnx_ms:.1f} ms")
 
 
+def step_speed(compile_too: bool = True) -> None:
+    """Seconds per training step of the ``cpu`` network (batch 8, 243 x 255, Adam, BCE) on
+    the machine's threads: float32, bfloat16 autocast, channels-last bfloat16 and, with
+    ``compile_too``, ``torch.compile`` in float32 and bfloat16 (median of 6 steps after 2)."""
+    import torch
+
+    from paintlabel.train.config import TrainConfig
+    from paintlabel.train.unet import build_model
+
+    torch.manual_seed(0)
+    x = torch.randn(8, 1, 243, 255)
+    y = (torch.rand(8, 3, 243, 255) > 0.9).float()
+    variants = [("float32", False, False, False), ("bfloat16", True, False, False),
+                ("bfloat16 channels-last", True, True, False)]
+    if compile_too:
+        variants += [("float32 torch.compile", False, False, True),
+                     ("bfloat16 torch.compile", True, False, True)]
+    for name, bf16, channels_last, compiled in variants:
+        net = build_model(TrainConfig().network)
+        if channels_last:
+            net = net.to(memory_format=torch.channels_last)
+        model = torch.compile(net) if compiled else net
+        optimizer = torch.optim.Adam(net.parameters(), 1e-3)
+
+        def step(model=model, optimizer=optimizer, bf16=bf16):
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                out = model(x)
+            loss = torch.nn.functional.binary_cross_entropy_with_logits(out.float(), y)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+
+        started = time.perf_counter()
+        step()  # the first step compiles
+        first = time.perf_counter() - started
+        seconds = _median_ms(step, runs=6) / 1e3
+        print(f"{name:24s} {seconds:.2f} s a step of 8 ({8 / seconds:.1f} captures/s; first "
+              f"step {first:.1f} s)", flush=True)
+
+
 def train_figures(args) -> None:
     frames, _ = simulated_recording(args.work, args.seed, args.seconds)
     labels = args.work / f"seed{args.seed}" / "labels"
@@ -123,7 +167,7 @@ def train_figures(args) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", choices=["latency", "train"])
+    parser.add_argument("what", choices=["latency", "step", "train"])
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "bench_train")
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("--seconds", type=float, default=600.0)
@@ -134,6 +178,8 @@ def main() -> None:
     sys.path.insert(0, str(REPO))
     if args.what == "latency":
         latency(args.model)
+    elif args.what == "step":
+        step_speed()
     else:
         train_figures(args)
 
