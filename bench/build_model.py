@@ -10,7 +10,8 @@
 3. trains the ``cpu`` preset (``paintlabel train --preset cpu --epochs N``);
 4. scores the run on every held-out capture at the thresholds it chose on validation, with
    Canny-Depth's edge precision and the label/depth ceilings (bench_depth_ceiling.py) on the
-   same captures, into ``RUN/heldout.json``;
+   same captures, and on its own training captures (how far it is from fitting them), into
+   ``RUN/heldout.json``;
 5. with ``--install``, copies ``model.onnx``, ``onnx.json`` and ``heldout.json`` into
    ``paintlabel/models/NAME/`` (MODEL_CARD.md there is written by hand from these figures).
 
@@ -69,10 +70,13 @@ def main() -> None:
             str(run), "--resume" if (run / "checkpoint.pt").is_file() else "--overwrite")
         print(f"trained in {time.perf_counter() - started:.0f} s", flush=True)
     scores = heldout_scores(run, heldout)
+    # the same network on the captures it trained on: how far it is from fitting them at all
+    fit = heldout_scores(run, train, ("train",))
     canny, _ = canny_precision(heldout, ("train", "validation", "test"))
     ceiling = measure(heldout, heldout_truths, stride=2)
     document = {"heldout_seed": HELDOUT_SEED, "train_seeds": list(TRAIN_SEEDS),
-                "scores": scores, "canny_depth_edge_precision": canny, "ceiling": ceiling}
+                "scores": scores, "training_split_scores": fit,
+                "canny_depth_edge_precision": canny, "ceiling": ceiling}
     (run / "heldout.json").write_text(json.dumps(document, indent=2) + "\n")
     for name in ("corner", "outer_edge", "inner_edge"):
         s = scores[name]

@@ -36,17 +36,18 @@ def simulated_recording(work: Path, seed: int, seconds: float) -> tuple[Path, Pa
     return frames, mkv.with_suffix(".truth.parquet")
 
 
-def every_split(dataset: Path) -> list[Path]:
-    """The shards of every split of a labels/1 dataset: a held-out recording is all test."""
+def every_split(dataset: Path, names=("train", "validation", "test")) -> list[Path]:
+    """The shards of the ``names`` splits of a labels/1 dataset (default all: a held-out
+    recording is all test)."""
     from schemas.labels import split_shards
 
     splits, _ = split_shards(dataset)
-    return [shard for name in ("train", "validation", "test") for shard in splits[name]]
+    return [shard for name in names for shard in splits[name]]
 
 
-def heldout_scores(run: Path, dataset: Path) -> dict:
-    """A run (or a model folder's run) on every capture of ``dataset``, at 0.5/0.6 and at
-    the run's own thresholds (chosen on its validation split)."""
+def heldout_scores(run: Path, dataset: Path, names=("train", "validation", "test")) -> dict:
+    """A run on every capture of the ``names`` splits of ``dataset`` (default all), at
+    0.5/0.6 and at the run's own thresholds (chosen on its validation split)."""
     from torch.utils.data import DataLoader
 
     from paintlabel.train.data import LabelsDataset
@@ -56,7 +57,8 @@ def heldout_scores(run: Path, dataset: Path) -> dict:
 
     model, config = load_run(run)
     thresholds, _ = load_thresholds(run)
-    loader = DataLoader(LabelsDataset(every_split(dataset), config.preprocess), batch_size=8)
+    loader = DataLoader(LabelsDataset(every_split(dataset, names), config.preprocess),
+                        batch_size=8)
     metrics = accumulate(model, loader, "cpu", config.preprocess.stride,
                          corner_thresholds=(0.5, thresholds["corner"]))
     return metrics.result(thresholds)
