@@ -79,7 +79,8 @@ def train_command(
     precision: Literal["auto", "fp32", "bf16"] = typer.Option(
         _DEFAULT.precision, help="auto (fp16 autocast on CUDA, fp32 on CPU), fp32 or bf16 "
                                  "autocast."),
-    compile: bool = typer.Option(False, "--compile", help="torch.compile the network."),
+    compile: bool = typer.Option(False, "--compile",
+                                 help="torch.compile the network (no faster on a 2-core CPU)."),
     normalize: Literal["minmax", "height"] = typer.Option(
         _DEFAULT.preprocess.normalize, help="Input: minmax per image (authors) or height "
                                             "above the table."),
