@@ -194,7 +194,7 @@ class Sawyer:
 
     def __init__(self, model: mujoco.MjModel, prefix: str = PREFIX,
                  ik: IKSettings = IKSettings()):
-        self.model, self.ik_settings = model, ik
+        self.model, self.ik_settings, self.prefix = model, ik, prefix
         joints = [model.joint(prefix + name) for name in ARM_JOINTS]
         self.qpos_index = np.array([model.jnt_qposadr[j.id] for j in joints])
         self.dof_index = np.array([model.jnt_dofadr[j.id] for j in joints])

@@ -71,10 +71,15 @@ def scene_xml(config: SceneConfig, texture_dir: Path) -> str:
 class ClothScene:
     """One compiled scene and its simulation state."""
 
-    def __init__(self, config: SceneConfig):
+    def __init__(self, config: SceneConfig, model: mujoco.MjModel | None = None):
+        """``model``: a prebuilt model of this config's world with more in it (the robot:
+        ``robot.cloth_world_with_sawyer``); its cloth must be the first flex and its bodies'
+        qpos come first, as they do when the extra bodies are attached after the cloth."""
         self.config = config
-        with tempfile.TemporaryDirectory(prefix="paintlabel-scene-") as tmp:
-            self.model = mujoco.MjModel.from_xml_string(scene_xml(config, Path(tmp)))
+        if model is None:
+            with tempfile.TemporaryDirectory(prefix="paintlabel-scene-") as tmp:
+                model = mujoco.MjModel.from_xml_string(scene_xml(config, Path(tmp)))
+        self.model = model
         self.data = mujoco.MjData(self.model)
         model = self.model
         vertex_bodies = model.flex_vertbodyid[: model.flex_vertnum[0]]

@@ -1,0 +1,496 @@
+"""Executing a sliding pinch grasp with the Sawyer in the cloth scene, and what came of it.
+
+The grasp arrives as arrays (the poses of ``paintlabel.grasp.poses``, which this package does
+not import): the tilted pre-slide and slide-end poses of the tool centre point (TCP, site
+``grasp``), 4 x 4 with the gripper axes as columns (z approach, x the closing line, the lower
+fingertip on the -x jaw). The executor plans every pose by IK first (an unreachable one is
+reported and never driven into), then drives the arm with speed-limited joint trajectories:
+park -> above the pre-slide pose -> pre-slide (the lower fingertip just above the table, before
+the edge) -> slide under the edge -> close slowly, stopping when the cloth presses both pads'
+inner faces -> lift. After the lift it reports which cloth vertices lie between the pads,
+whether the cloth left the table, and whether the simulation stayed sane.
+
+``mode``: "friction" (the default, ``FRICTION``) lifts by pad contact and friction alone (9 of
+10 measured edge grasps, sim_robot/README.md), at a 1 ms step from the close on. "attached"
+(``ATTACHED``, the SoftGym-style fallback, at the scene's 4 ms step: about 3 times cheaper)
+pins the vertices lying between the pads to the fingers' frame for the lift, only when both
+closing pads press cloth with the pads still apart — the slide, the contacts and the choice of
+vertices stay physical.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import mujoco
+import numpy as np
+
+from sim_robot.robot import JOINT_SPEED_LIMITS, PARK_Q, Sawyer
+from sim_robot.scene import ClothScene
+
+__all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "GraspOutcome", "SlideGrasp",
+           "between_pads", "edge_pinch", "execute_grasp", "pad_contacts"]
+
+PAD_HALF_WIDTH_M = 0.010  # the pads' half extent along the gripper's y
+PAD_LENGTH_M = 0.070  # from the finger base to the fingertip, along z
+PAD_THICKNESS_M = 0.003
+
+
+@dataclass(frozen=True)
+class SlideGrasp:
+    """The poses of one sliding grasp, world frame (metres)."""
+
+    pre_slide: np.ndarray  # 4 x 4 TCP pose: lower fingertip before the edge
+    post_slide: np.ndarray  # 4 x 4 TCP pose at the end of the slide
+    tilt_rad: float  # approach tilt from vertical (informative: the rotations carry it)
+    finger_gap_m: float = 0.04  # pad distance during the slide
+
+    @classmethod
+    def toward(cls, point: np.ndarray, direction: np.ndarray, tilt_rad: float = math.pi / 4,
+               finger_gap_m: float = 0.04, before_m: float = 0.02,
+               past_m: float = 0.04) -> SlideGrasp:
+        """A hand-placed grasp in the grasp poses' convention: the lower fingertip at
+        ``point`` (on the cloth's edge), sliding along the horizontal ``direction``."""
+        direction = np.array([direction[0], direction[1], 0.0], float)
+        direction /= np.linalg.norm(direction)
+        down = np.array([0.0, 0.0, -1.0])
+        top_down = np.column_stack([direction, np.cross(down, direction), down])
+        c, s = math.cos(tilt_rad), math.sin(tilt_rad)
+        rotation = top_down @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        tcp = np.asarray(point, float) + 0.5 * finger_gap_m * rotation[:, 0]
+        poses = []
+        for offset in (-before_m, past_m):
+            pose = np.eye(4)
+            pose[:3, :3], pose[:3, 3] = rotation, tcp + offset * direction
+            poses.append(pose)
+        return cls(poses[0], poses[1], tilt_rad, finger_gap_m)
+
+
+@dataclass(frozen=True)
+class ExecutionSettings:
+    mode: str = "friction"  # or "attached" (see ATTACHED)
+    approach_height_m: float = 0.10  # above the pre-slide pose, before descending
+    tip_clearance_m: float = 0.001  # lower fingertip's lowest corner above the table top
+    table_z_m: float = 0.0
+    speed_fraction: float = 0.5  # of the URDF joint speed limits, for free moves
+    descend_speed_m_s: float = 0.05
+    slide_speed_m_s: float = 0.03
+    lift_speed_m_s: float = 0.10
+    lift_m: float = 0.30
+    close_speed_m_s: float = 0.02  # pad distance per second while closing
+    contact_force_n: float = 0.2  # cloth on each pad's inner face: stop closing there,
+    pinch_opening_m: float = 0.008  # once the pads are this close (a ridge pushes back early)
+    # then squeeze with this constant force (None: hold the servo target where it stopped);
+    # 1 N: below the WSG-32's 5 N minimum, as 30 g of cloth needs a fraction of a newton
+    hold_force_n: float | None = 1.0
+    grip_force_n: float = 5.0  # the servo's force limit (the WSG-32's lowest)
+    hold_s: float = 1.0  # held still after the lift, before judging
+    grasp_timestep_s: float | None = 0.001  # a finer step from closing to the end (None: 4 ms)
+    start_from_park: bool = True  # False: start above the pre-slide pose (fast tests)
+    record_dir: Path | None = None  # side-view PNG per phase
+    waypoint_m: float = 0.005  # Cartesian segments: IK every 5 mm
+    track_tolerance_m: float = 0.005  # TCP this far off the plan: the arm is blocked
+    # hard, stiff, prioritised pad contacts and elliptic cones from the close on: with the
+    # model's soft pads the 0.2 g vertices are pushed through a closing pad
+    stiff_pads: bool = True
+
+
+# the physical pinch (the default; 9/10 in sim_robot/README.md): stiff pads at a 1 ms step from
+# the close on, a constant 1 N squeeze once both pads press the cloth
+FRICTION = ExecutionSettings()
+# the SoftGym-style fallback at the scene's 4 ms step (also 9/10, about 3 times cheaper)
+ATTACHED = ExecutionSettings(mode="attached", grasp_timestep_s=None, hold_force_n=None)
+
+
+@dataclass
+class GraspOutcome:
+    mode: str  # what held the cloth in the lift: "attached" vertices, or "friction" alone
+    reached: bool  # every planned pose had an IK solution
+    status: str  # lifted, tangled, dropped, missed, unreachable, blocked, unstable
+    unreachable: str | None = None  # which pose was out of reach
+    instability: str | None = None
+    pads_touched: tuple[bool, bool] = (False, False)  # inner faces, at the end of the close
+    pinched: bool = False  # both touched with the pads still apart (no cloth pushed through)
+    attached: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))
+    between: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))  # after lift
+    off_table: bool = False  # every vertex above the table after the lift and hold
+    lowest_z_m: float = math.nan
+    opening_m: float = math.nan  # pad distance at the end
+    images: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def held(self) -> bool:
+        return self.status == "lifted"
+
+
+class _Driver:
+    """Steps the scene while the arm's servos follow a joint trajectory."""
+
+    def __init__(self, scene: ClothScene, arm: Sawyer, settings: ExecutionSettings):
+        self.scene, self.arm, self.settings = scene, arm, settings
+        model = scene.model
+        # the servos' velocity term lags a moving target by kv/kp x speed: feed it forward
+        gains = model.actuator_gainprm[arm.arm_actuators, 0]
+        self._lead = -model.actuator_biasprm[arm.arm_actuators, 2] / gains
+        self.attach: tuple[np.ndarray, np.ndarray] | None = None  # vertices, TCP-frame offsets
+        self.problem: str | None = None
+        self._renderer: mujoco.Renderer | None = None
+        self.images: dict[str, Path] = {}
+
+    def step(self, n: int = 1) -> bool:
+        for _ in range(n):
+            if self.attach is not None:
+                self._pin()
+            self.scene.step()
+            if self.attach is not None:
+                self._pin()
+        self.problem = self.problem or self.scene.instability()
+        return self.problem is None
+
+    def _pin(self) -> None:
+        vertices, offsets = self.attach
+        tcp, rotation = self.arm.grasp_pose(self.scene.data)
+        velocity = np.zeros(6)
+        mujoco.mj_objectVelocity(self.scene.model, self.scene.data, mujoco.mjtObj.mjOBJ_SITE,
+                                 self.arm.grasp_site, velocity, 0)
+        targets = tcp + offsets @ rotation.T
+        spin = np.cross(velocity[:3], targets - tcp)
+        self.scene.pin(vertices, targets, velocity[3:] + spin)
+
+    def follow(self, times: np.ndarray, qs: np.ndarray) -> bool:
+        """Servo along joint waypoints ``qs`` at ``times`` (linear between them)."""
+        dt = self.scene.model.opt.timestep
+        for t in np.arange(0.0, times[-1] + dt / 2, dt):
+            i = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
+            a = (t - times[i]) / (times[i + 1] - times[i])
+            qdot = (qs[i + 1] - qs[i]) / (times[i + 1] - times[i])
+            self.arm.command(self.scene.data, qs[i] + a * (qs[i + 1] - qs[i])
+                             + self._lead * qdot)
+            if not self.step():
+                return False
+        self.arm.command(self.scene.data, qs[-1])
+        return self.step(int(0.3 / dt))  # let the servos settle on the last point
+
+    def on_track(self, position: np.ndarray, phase: str) -> bool:
+        """Did the TCP get where the plan put it? A link pressed against the pedestal or the
+        table stops the arm short of poses IK reached (IK ignores collisions)."""
+        error = np.linalg.norm(self.arm.grasp_pose(self.scene.data)[0] - position)
+        if error > self.settings.track_tolerance_m:
+            self.problem = f"arm blocked: {error * 1000:.0f} mm short at the end of the {phase}"
+        return self.problem is None
+
+    def move(self, q_from: np.ndarray, q_to: np.ndarray) -> bool:
+        """A free joint move, smoothstep-timed so the peak speed keeps to the limits."""
+        speed = self.settings.speed_fraction * JOINT_SPEED_LIMITS
+        duration = max(1.5 * float(np.max(np.abs(q_to - q_from) / speed)), 0.2)
+        s = np.linspace(0.0, 1.0, 41)
+        ease = s * s * (3 - 2 * s)
+        return self.follow(s * duration, q_from + ease[:, None] * (q_to - q_from))
+
+    def snapshot(self, phase: str) -> None:
+        directory = self.settings.record_dir
+        if directory is None:
+            return
+        model, data = self.scene.model, self.scene.data
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(model, 480, 640)
+        tcp, rotation = self.arm.grasp_pose(data)
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        # look along the gripper's y: the closing line and the slide lie in the picture
+        side = rotation[:, 1]
+        camera.azimuth = math.degrees(math.atan2(side[1], side[0]))
+        # from just above the table top, so the flat cloth in front hides little
+        camera.elevation, camera.distance = -2.0, 0.16
+        camera.lookat[:] = tcp - 0.015 * rotation[:, 2]
+        option = mujoco.MjvOption()
+        self._renderer.update_scene(data, camera, option)
+        path = Path(directory) / f"{len(self.images):02d}_{phase}.png"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        cv2.imwrite(str(path), self._renderer.render()[:, :, ::-1])
+        self.images[phase] = path
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+
+
+def _segment(arm: Sawyer, q_start: np.ndarray, start: np.ndarray, end: np.ndarray,
+             rotation: np.ndarray, step_m: float) -> np.ndarray | None:
+    """Joint waypoints for a straight TCP line at a fixed orientation, or None."""
+    n = max(int(math.ceil(np.linalg.norm(end - start) / step_m)), 1)
+    qs, q = [q_start], q_start
+    for a in np.linspace(0.0, 1.0, n + 1)[1:]:
+        result = arm.solve_ik(start + a * (end - start), rotation, seed=q)
+        if not result.reached or np.max(np.abs(result.q - q)) > 0.5:  # a branch jump
+            return None
+        qs.append(q := result.q)
+    return np.array(qs)
+
+
+def _timed(qs: np.ndarray, length_m: float, speed_m_s: float, fraction: float) -> np.ndarray:
+    """Waypoint times for a Cartesian segment: its speed, or slower where a joint would exceed
+    its limit."""
+    nominal = length_m / speed_m_s / (len(qs) - 1)
+    steps = np.abs(np.diff(qs, axis=0)) / (fraction * JOINT_SPEED_LIMITS)
+    return np.concatenate([[0.0], np.cumsum(np.maximum(steps.max(axis=1), nominal))])
+
+
+def pad_contacts(scene: ClothScene, arm: Sawyer) -> tuple[tuple[set[int], set[int]],
+                                                          tuple[float, float]]:
+    """Cloth vertices (of the elements) pressed by the inner face of the +x pad and of the -x
+    pad right now, and the normal force (N) the cloth puts on each. Contacts on a pad's outer
+    face or its back do not count: cloth there is not between the pads."""
+    model, data = scene.model, scene.data
+    pads = (model.geom(arm.prefix + "pad_pos").id, model.geom(arm.prefix + "pad_neg").id)
+    tcp, rotation = arm.grasp_pose(data)
+    inner = arm.gripper_opening(data) / 2 + PAD_THICKNESS_M / 2  # |x| beyond: outside a pad
+    touching: tuple[set[int], set[int]] = (set(), set())
+    force, wrench = [0.0, 0.0], np.zeros(6)
+    base = model.flex_elemdataadr[0]
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        if contact.dist > contact.includemargin or 0 not in contact.flex:
+            continue  # an inactive contact (within the margin, not pushing)
+        side = 0 if pads[0] in contact.geom else 1 if pads[1] in contact.geom else None
+        if side is None or (1 - 2 * side) * (contact.pos - tcp) @ rotation[:, 0] > inner:
+            continue
+        mujoco.mj_contactForce(model, data, i, wrench)
+        force[side] += wrench[0]
+        slot = int(np.flatnonzero(contact.flex == 0)[0])
+        if contact.elem[slot] >= 0:
+            start = base + 3 * contact.elem[slot]
+            touching[side].update(int(v) for v in model.flex_elem[start:start + 3])
+        elif contact.vert[slot] >= 0:
+            touching[side].add(int(contact.vert[slot]))
+    return touching, (force[0], force[1])
+
+
+def between_pads(scene: ClothScene, arm: Sawyer) -> np.ndarray:
+    """Vertices inside the slab between the pads, widened by the cloth's thickness and half a
+    grid spacing sideways and along the fingers (the 2.5 cm grid is coarser than the pads)."""
+    tcp, rotation = arm.grasp_pose(scene.data)
+    local = (scene.positions() - tcp) @ rotation
+    opening = arm.gripper_opening(scene.data)
+    slack = scene.config.cloth.spacing_m / 2
+    thick = 2 * scene.config.cloth.radius_m + 0.001
+    inside = ((np.abs(local[:, 0]) <= opening / 2 + thick)
+              & (np.abs(local[:, 1]) <= PAD_HALF_WIDTH_M + slack)
+              & (local[:, 2] >= -PAD_LENGTH_M - slack) & (local[:, 2] <= slack))
+    return np.flatnonzero(inside)
+
+
+def edge_pinch(scene: ClothScene, vertices: np.ndarray) -> bool:
+    """Whether ``vertices`` are a single-layer pinch of the cloth's border: one patch of
+    neighbouring grid vertices (two layers of a fold are two patches) that reaches within one
+    grid spacing of the border in UV."""
+    if len(vertices) == 0:
+        return False
+    n, side = scene.config.cloth.vertices, scene.config.cloth.side_m
+    uv = scene.vertex_uv[vertices]
+    border = np.minimum(uv, side - uv).min()
+    cells = np.stack(np.divmod(np.asarray(vertices), n), axis=1)
+    reached, frontier = {0}, [0]
+    while frontier:  # flood fill over the 8-neighbourhood
+        here = cells[frontier.pop()]
+        for j in np.flatnonzero(np.abs(cells - here).max(axis=1) <= 1):
+            if int(j) not in reached:
+                reached.add(int(j))
+                frontier.append(int(j))
+    return len(reached) == len(vertices) and border <= scene.config.cloth.spacing_m + 1e-9
+
+
+def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
+                  settings: ExecutionSettings = ExecutionSettings()) -> GraspOutcome:
+    """Run one sliding pinch grasp in ``scene`` (its cloth already placed) and judge it."""
+    if settings.mode not in ("friction", "attached"):
+        raise ValueError(f"mode must be 'friction' or 'attached', not {settings.mode!r}")
+    # the mode that held the cloth: "attached" only once vertices were attached
+    outcome = GraspOutcome(mode="friction", reached=False, status="unreachable")
+    pre, post = np.asarray(grasp.pre_slide, float), np.asarray(grasp.post_slide, float)
+    (start, rotation), (end, end_rotation) = (pre[:3, 3].copy(), pre[:3, :3]), \
+        (post[:3, 3].copy(), post[:3, :3])
+    # the poses put the inner fingertip at the grasp point; the outer corner hangs lower, so
+    # both poses are shifted to put that corner ``tip_clearance`` over the table
+    lowest = start[2] - (grasp.finger_gap_m / 2 + PAD_THICKNESS_M) * rotation[2, 0]
+    lift = settings.table_z_m + settings.tip_clearance_m - lowest
+    start[2] += lift
+    end[2] += lift
+    above = start + np.array([0.0, 0.0, settings.approach_height_m])
+    top = end + np.array([0.0, 0.0, settings.lift_m])
+
+    # plan everything before moving anything
+    q_above = arm.solve_ik(above, rotation)
+    if not q_above.reached:
+        outcome.unreachable = "above the pre-slide pose"
+        return outcome
+    plans, q = {}, q_above.q
+    for name, a, b, rot in (("descend", above, start, rotation),
+                            ("slide", start, end, end_rotation), ("lift", end, top, end_rotation)):
+        plans[name] = _segment(arm, q, a, b, rot, settings.waypoint_m)
+        if plans[name] is None:
+            outcome.unreachable = name
+            return outcome
+        q = plans[name][-1]
+    outcome.reached, outcome.status = True, "unstable"
+
+    driver = _Driver(scene, arm, settings)
+    saved = _ModelSettings(scene.model, arm)
+    try:
+        ok = _start(driver, q_above.q, grasp.finger_gap_m)
+        driver.snapshot("above")
+        for name, goal, speed, length in (
+                ("descend", start, settings.descend_speed_m_s, settings.approach_height_m),
+                ("slide", end, settings.slide_speed_m_s, float(np.linalg.norm(end - start)))):
+            qs = plans[name]
+            ok = ok and driver.follow(_timed(qs, length, speed, settings.speed_fraction), qs)
+            ok = ok and driver.on_track(goal, name)
+            driver.snapshot(name)
+        if not ok:
+            return _finish(outcome, driver, scene, arm, settings)
+        if settings.stiff_pads:
+            saved.stiffen(settings.grasp_timestep_s or scene.model.opt.timestep)
+        if settings.grasp_timestep_s is not None:
+            scene.model.opt.timestep = settings.grasp_timestep_s
+        ok = _close(driver, outcome, settings, grasp.finger_gap_m)
+        driver.snapshot("closed")
+        if ok and settings.mode == "attached" and outcome.pinched:
+            _attach(driver, outcome)
+        qs = plans["lift"]
+        ok = ok and driver.follow(_timed(qs, settings.lift_m, settings.lift_speed_m_s,
+                                         settings.speed_fraction), qs)
+        ok = ok and driver.step(int(settings.hold_s / scene.model.opt.timestep))
+        driver.snapshot("lifted")
+        return _finish(outcome, driver, scene, arm, settings)
+    finally:
+        saved.restore()
+        driver.close()
+
+
+class _ModelSettings:
+    """The model fields a grasp changes (step, grip force, pad contacts, friction cone),
+    saved so the scene is the same afterwards."""
+
+    def __init__(self, model: mujoco.MjModel, arm: Sawyer):
+        self.model = model
+        self.pads = np.array([model.geom(arm.prefix + name).id for name in ("pad_pos", "pad_neg")])
+        self.gripper = arm.gripper_actuator
+        self.saved = (model.opt.timestep, model.opt.cone, model.opt.impratio,
+                      model.actuator_forcerange[self.gripper].copy(),
+                      model.geom_priority[self.pads].copy(), model.geom_solref[self.pads].copy(),
+                      model.geom_solimp[self.pads].copy())
+
+    def stiffen(self, timestep: float) -> None:
+        """The pads' contact parameters win over the cloth's (priority), hard (impedance 0.99
+        to 0.999) and as stiff as the step allows (a time constant of 2 steps); elliptic
+        friction cones with impratio 10, so friction does not creep under a light grip."""
+        model = self.model
+        model.geom_priority[self.pads] = 1
+        model.geom_solref[self.pads] = (2 * timestep, 1.0)
+        model.geom_solimp[self.pads, :3] = (0.99, 0.999, 0.001)
+        model.opt.cone, model.opt.impratio = mujoco.mjtCone.mjCONE_ELLIPTIC, 10.0
+
+    def restore(self) -> None:
+        model = self.model
+        (model.opt.timestep, model.opt.cone, model.opt.impratio,
+         model.actuator_forcerange[self.gripper], model.geom_priority[self.pads],
+         model.geom_solref[self.pads], model.geom_solimp[self.pads]) = self.saved
+
+
+def _start(driver: _Driver, q_above: np.ndarray, gap: float) -> bool:
+    """From the park pose to above the pre-slide pose, or placed there (fast tests)."""
+    scene, arm, data = driver.scene, driver.arm, driver.scene.data
+    arm.set_grip_force(driver.settings.grip_force_n)
+    arm.command_gripper(data, gap)
+    if driver.settings.start_from_park:
+        arm.set_arm_q(data, PARK_Q)
+        driver.snapshot("park")
+        return driver.move(PARK_Q, q_above)
+    arm.set_arm_q(data, q_above)
+    for jaw in ("jaw_pos", "jaw_neg"):
+        data.qpos[arm.model.jnt_qposadr[arm.model.joint(arm.prefix + jaw).id]] = gap / 2
+    return driver.step(int(0.2 / scene.model.opt.timestep))
+
+
+def _attach(driver: _Driver, outcome: GraspOutcome) -> None:
+    """The fallback: the vertices between the pads, and those of elements pressed by both
+    pads, follow the fingers' frame from now on."""
+    scene, arm = driver.scene, driver.arm
+    touching, _ = pad_contacts(scene, arm)
+    vertices = np.union1d(between_pads(scene, arm),
+                          np.array(sorted(touching[0] & touching[1]), np.intp))
+    tcp, rotation = arm.grasp_pose(scene.data)
+    driver.attach = (vertices, (scene.positions()[vertices] - tcp) @ rotation)
+    outcome.attached, outcome.mode = vertices, "attached"
+
+
+def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
+           gap: float) -> bool:
+    """Ramp the servo's pad-distance target down until the cloth pushes back on BOTH pads with
+    ``contact_force_n`` (or the pads meet), then hold that target (or ``hold_force_n``): the
+    grip is a fraction of a newton, as a 30 g cloth needs, not the grip force limit slammed
+    onto 0.2 g vertices that the soft contacts would then let through the pads."""
+    scene, arm, data = driver.scene, driver.arm, driver.scene.data
+    dt = scene.model.opt.timestep
+    target = gap
+    while target > -0.004:
+        target -= settings.close_speed_m_s * dt
+        data.ctrl[arm.gripper_actuator] = target
+        if not driver.step():
+            return False
+        _, force = pad_contacts(scene, arm)
+        if (min(force) >= settings.contact_force_n
+                and arm.gripper_opening(data) <= settings.pinch_opening_m):
+            break
+    if settings.hold_force_n is not None:
+        # from here on a constant squeeze: the servo aims past closed and saturates at the
+        # hold force (below the WSG-32's 5 N, which the soft contacts let through 0.2 g vertices)
+        scene.model.actuator_forcerange[arm.gripper_actuator] = (-settings.hold_force_n,
+                                                                 settings.hold_force_n)
+        data.ctrl[arm.gripper_actuator] = -0.004
+    ok = driver.step(int(0.3 / dt))
+    touching, _ = pad_contacts(scene, arm)
+    outcome.pads_touched = (bool(touching[0]), bool(touching[1]))
+    # pads closer than the cloth is thick met through it: whatever they touch is not pinched
+    outcome.pinched = all(outcome.pads_touched) and _apart(scene, arm, settings)
+    return ok
+
+
+def _apart(scene: ClothScene, arm: Sawyer, settings: ExecutionSettings) -> bool:
+    """Pads closed onto cloth between them: not met through it, not stopped on a ridge."""
+    opening = arm.gripper_opening(scene.data)
+    return scene.config.cloth.radius_m <= opening <= settings.pinch_opening_m + 0.001
+
+
+def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawyer,
+            settings: ExecutionSettings) -> GraspOutcome:
+    outcome.instability = driver.problem
+    outcome.images = dict(driver.images)
+    outcome.opening_m = arm.gripper_opening(scene.data)
+    outcome.lowest_z_m = float(np.nanmin(scene.positions()[:, 2]))
+    if driver.problem is not None:
+        outcome.status = "blocked" if driver.problem.startswith("arm blocked") else "unstable"
+        return outcome
+    touching, _ = pad_contacts(scene, arm)
+    # between the pads: vertices in the slab, and those of elements pressed by both pads
+    # (a pressed element's vertices can lie outside the 2 cm pads on the 2.5 cm grid)
+    outcome.between = np.union1d(between_pads(scene, arm),
+                                 np.array(sorted(touching[0] & touching[1]), np.intp))
+    # vertices resting on the table sit 2-3 mm up (radius and contact margin)
+    outcome.off_table = bool(outcome.lowest_z_m > 0.006 + scene.config.cloth.radius_m)
+    # held: cloth between the pads, closed onto it, and either attached or pressed by both
+    # (off the table is reported apart: from an edge a 30 cm cloth hangs up to 32 cm)
+    touched = len(outcome.attached) > 0 or (touching[0] and touching[1])
+    # a cloth held from a point hangs well below it; one bunched up around the fingers does not
+    hanging = arm.grasp_pose(scene.data)[0][2] - outcome.lowest_z_m > 0.4 * \
+        scene.config.cloth.side_m
+    if touched and len(outcome.between) and _apart(scene, arm, settings):
+        outcome.status = "lifted" if hanging else "tangled"
+    elif any(outcome.pads_touched):
+        outcome.status = "dropped"
+    else:
+        outcome.status = "missed"
+    return outcome

@@ -1,0 +1,88 @@
+"""Executing a sliding pinch grasp with the Sawyer: an edge grasp on a flat cloth lifts it by
+its border, a grasp on the middle of a folded cloth is no single-layer edge pinch, and a pose
+out of reach is reported without moving the arm.
+
+The fast settings start the arm above the pre-slide pose (no park move) and hold briefly after
+the lift; the mode is the attached fallback at the scene's 4 ms step (the default friction-only
+pinch, measured in sim_robot/README.md, costs a 1 ms step from the close on: too slow here).
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sim_robot.config import SceneConfig
+from sim_robot.grasp_execution import ATTACHED, SlideGrasp, edge_pinch, execute_grasp
+from sim_robot.robot import Sawyer, cloth_world_with_sawyer
+from sim_robot.scene import ClothScene
+
+FAST = replace(ATTACHED, start_from_park=False, approach_height_m=0.04, hold_s=0.3,
+               lift_speed_m_s=0.15)
+# two layers in contact cost several times a flat cloth's step: a shorter lift, no hold
+FOLDED = replace(FAST, lift_m=0.12, hold_s=0.0)
+
+
+@pytest.fixture(scope="module")
+def world():
+    config = SceneConfig(paint=None)
+    model = cloth_world_with_sawyer(config)
+    return ClothScene(config, model), Sawyer(model)
+
+
+def test_edge_grasp_on_a_flat_cloth_lifts_it_by_its_border(world):
+    scene, arm = world
+    scene.place_flat(np.zeros(2), 0.0)
+    half = scene.config.cloth.side_m / 2
+    outcome = execute_grasp(scene, arm, SlideGrasp.toward([half, 0.03, 0.002], [-1.0, 0.0]),
+                            FAST)
+    assert outcome.reached and outcome.instability is None
+    assert outcome.held and outcome.status == "lifted"
+    # attached when the close ended pinched; a grasp that held by friction alone says so
+    assert outcome.mode == ("attached" if outcome.pinched else "friction")
+    tcp = arm.grasp_pose(scene.data)[0]
+    assert tcp[2] > 0.25  # lifted 30 cm from a TCP 1.7 cm over the table
+    # the pinch holds the +x border (u = side; the 2.5 cm grid's last or last but one row),
+    # near where the grasp was placed (v = 0.18 m)
+    uv, spacing = scene.vertex_uv[outcome.between], scene.config.cloth.spacing_m
+    assert len(uv) > 0 and edge_pinch(scene, outcome.between)
+    assert uv[:, 0].max() >= scene.config.cloth.side_m - spacing - 1e-9
+    assert np.abs(uv[:, 1] - (half + 0.03)).min() < spacing
+    # the rest of the cloth hangs from it (from an edge it can reach down 32 cm: the table)
+    heights = scene.positions()[:, 2]
+    assert heights.max() > 0.25 and np.median(heights) > 0.1
+
+
+def folded_in_half(scene: ClothScene) -> None:
+    """The cloth folded over itself along its middle column: the +x half lies on the -x half,
+    the fold rounded so no layer starts inside the other; then it settles."""
+    scene.place_flat(np.zeros(2), 0.0)
+    positions = scene.positions()
+    over = positions[:, 0] > 1e-6
+    positions[over, 0] *= -1.0
+    positions[over, 2] = 0.007
+    positions[np.abs(positions[:, 0]) <= 1e-6, 2] = 0.004
+    scene.set_positions(positions)
+    for _ in range(75):
+        scene.step()
+    assert scene.instability() is None
+
+
+def test_grasp_on_the_middle_of_a_folded_cloth_is_no_single_layer_edge_pinch(world):
+    scene, arm = world
+    folded_in_half(scene)
+    middle = np.array([-scene.config.cloth.side_m / 4, 0.0, 0.006])
+    outcome = execute_grasp(scene, arm, SlideGrasp.toward(middle, [-1.0, 0.0]), FOLDED)
+    assert outcome.reached
+    assert not (outcome.held and edge_pinch(scene, outcome.between))
+
+
+def test_an_unreachable_grasp_is_reported_not_driven_into(world):
+    scene, arm = world
+    scene.place_flat(np.zeros(2), 0.0)
+    before = arm.arm_q(scene.data)
+    far = SlideGrasp.toward([0.0, 1.5, 0.002], [0.0, 1.0])
+    outcome = execute_grasp(scene, arm, far, FAST)
+    assert not outcome.reached and outcome.status == "unreachable"
+    assert outcome.unreachable == "above the pre-slide pose"
+    np.testing.assert_array_equal(arm.arm_q(scene.data), before)
