@@ -50,8 +50,8 @@ def main() -> None:
         run = args.work / keep / "runs" / "authors"
         if not (run / "metrics.json").is_file():
             started = time.perf_counter()
-            cli("train", str(labels), "--epochs", str(args.epochs), "--out", str(run),
-                "--overwrite")
+            cli("train", str(labels), "--preset", "authors", "--epochs", str(args.epochs),
+                "--out", str(run), "--overwrite")
             print(f"trained on --keep {keep} in {time.perf_counter() - started:.0f} s",
                   flush=True)
         rows = json.loads((labels / "meta" / "info.json").read_text())["splits"]

@@ -26,7 +26,7 @@ import numpy as np
 import pyarrow.parquet as pq
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import cli, simulate_into  # noqa: E402
+from common import extract_and_label, simulate_into  # noqa: E402
 
 
 def distribution(truth_files: list[Path]) -> dict:
@@ -58,10 +58,10 @@ def main() -> None:
     args = parser.parse_args()
     for mode in args.keep:
         workspace = args.work / mode
-        truths, started = [], time.perf_counter()
-        for seed in range(args.first_seed, args.first_seed + args.recordings):
-            mkv = simulate_into(workspace, seed, args.seconds, mode, args.workers)
-            truths.append(mkv.with_suffix(".truth.parquet"))
+        started = time.perf_counter()
+        recordings = [simulate_into(workspace, seed, args.seconds, mode, args.workers)
+                      for seed in range(args.first_seed, args.first_seed + args.recordings)]
+        truths = [mkv.with_suffix(".truth.parquet") for mkv in recordings]
         seconds = time.perf_counter() - started
         figures = distribution(truths)
         print(f"--keep {mode}: {figures['captures']} captures from {args.recordings} seeds; "
@@ -70,14 +70,8 @@ def main() -> None:
               f"{100 * figures['median_highest_m']:.1f} cm; simulated in {seconds:.0f} s "
               f"({figures['captures'] / max(seconds, 1e-9):.2f} captures/s)", flush=True)
         if args.label:
-            for truth in truths:
-                mkv = truth.with_name(truth.name.replace(".truth.parquet", ".mkv"))
-                frames = workspace / "frames" / mkv.stem
-                if not frames.is_dir():
-                    cli("extract", str(mkv), "--out", str(frames), "--overwrite")
-            cli("label", str(workspace / "frames"), "--workers", str(args.workers), "--out",
-                str(workspace / "labels"), "--overwrite")
-            print(f"  labelled into {workspace / 'labels'}", flush=True)
+            labels = extract_and_label(workspace, recordings, args.workers, relabel=True)
+            print(f"  labelled into {labels}", flush=True)
 
 
 if __name__ == "__main__":

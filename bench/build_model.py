@@ -30,7 +30,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_depth_ceiling import measure  # noqa: E402
-from common import REPO, canny_precision, cli, heldout_scores, simulate_into  # noqa: E402
+from common import (  # noqa: E402
+    REPO,
+    canny_precision,
+    cli,
+    extract_and_label,
+    heldout_scores,
+    simulate_into,
+)
 
 TRAIN_SEEDS = range(200, 208)
 HELDOUT_SEED = 900
@@ -39,18 +46,9 @@ TRAIN_SECONDS, HELDOUT_SECONDS = 60.0, 40.0
 
 def dataset(workspace: Path, seeds, seconds: float) -> tuple[Path, list[Path]]:
     """(labels folder, truth files) of simulated on-table recordings of ``seeds``."""
-    truths = []
-    for seed in seeds:
-        mkv = simulate_into(workspace, seed, seconds, "on_table")
-        frames = workspace / "frames" / mkv.stem
-        if not frames.is_dir():
-            cli("extract", str(mkv), "--out", str(frames), "--overwrite")
-        truths.append(mkv.with_suffix(".truth.parquet"))
-    labels = workspace / "labels"
-    if not (labels / "meta" / "info.json").is_file():
-        cli("label", str(workspace / "frames"), "--workers", "2", "--out", str(labels),
-            "--overwrite")
-    return labels, truths
+    recordings = [simulate_into(workspace, seed, seconds, "on_table") for seed in seeds]
+    labels = extract_and_label(workspace, recordings)
+    return labels, [mkv.with_suffix(".truth.parquet") for mkv in recordings]
 
 
 def main() -> None:

@@ -27,6 +27,21 @@ def simulate_into(workspace: Path, seed: int, seconds: float, keep: str = "all",
     return mkv
 
 
+def extract_and_label(workspace: Path, recordings: list[Path], workers: int = 2,
+                      relabel: bool = False) -> Path:
+    """``<workspace>/labels``: each recording extracted once into ``<workspace>/frames``, then
+    all labelled into one dataset (again only if ``relabel`` or it is not there yet)."""
+    for mkv in recordings:
+        frames = workspace / "frames" / mkv.stem
+        if not frames.is_dir():
+            cli("extract", str(mkv), "--out", str(frames), "--overwrite")
+    labels = workspace / "labels"
+    if relabel or not (labels / "meta" / "info.json").is_file():
+        cli("label", str(workspace / "frames"), "--workers", str(workers), "--out",
+            str(labels), "--overwrite")
+    return labels
+
+
 def simulated_recording(work: Path, seed: int, seconds: float) -> tuple[Path, Path]:
     """(frames folder, truth file) of a 5 fps ``paintlabel simulate`` recording."""
     mkv = simulate_into(work / f"seed{seed}", seed, seconds)
