@@ -78,6 +78,34 @@ class RerunLog:
         self.stream.log(entity, self._rr.Boxes3D(centers=[center], half_sizes=[half_size],
                                                  colors=[rgb], fill_mode="solid"), static=True)
 
+    def solid(self, entity: str, kind: str, size, rgb: tuple[int, int, int]) -> None:
+        """A rigid body's shape in its own frame, logged once: MuJoCo's ``box`` (half sizes),
+        ``capsule`` and ``cylinder`` (radius, half length along z), ``sphere`` (radius)."""
+        rr, size = self._rr, np.asarray(size, float)
+        if kind == "box":
+            shape = rr.Boxes3D(half_sizes=[size[:3]], colors=[rgb], fill_mode="solid")
+        elif kind == "capsule":
+            shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]],
+                                  translations=[[0.0, 0.0, -size[1]]], colors=[rgb])
+        elif kind == "cylinder":
+            shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[rgb])
+        else:
+            shape = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[rgb],
+                                    fill_mode="solid")
+        self.stream.log(entity, shape, static=True)
+
+    def pose(self, entity: str, position, rotation: np.ndarray) -> None:
+        """This moment's pose of ``entity`` in its parent (rotation: 3 x 3, columns = axes)."""
+        self.stream.log(entity, self._rr.Transform3D(translation=np.asarray(position, float),
+                                                     mat3x3=np.asarray(rotation, float)))
+
+    def set_seconds(self, timeline: str, seconds: float) -> None:
+        self.stream.set_time(timeline, duration=float(seconds))
+
+    def arrows3d(self, entity: str, origin, vector, rgb, label: str | None = None) -> None:
+        self.stream.log(entity, self._rr.Arrows3D(origins=[origin], vectors=[vector],
+                                                  colors=[rgb], labels=label and [label]))
+
     def mesh_surface(self, entity: str, triangles: np.ndarray, texcoords: np.ndarray,
                      texture_rgb: np.ndarray) -> None:
         """The parts of a deforming mesh that never change, logged once (static)."""
@@ -87,6 +115,13 @@ class RerunLog:
             albedo_texture_format=self._rr.components.ImageFormat(
                 width=texture_rgb.shape[1], height=texture_rgb.shape[0],
                 color_model="RGB", channel_datatype="U8")), static=True)
+
+    def mesh_colored(self, entity: str, triangles: np.ndarray, rgb: tuple[int, int, int]
+                     ) -> None:
+        """The unchanging part of a deforming mesh of one color, logged once (static)."""
+        self.stream.log(entity, self._rr.Mesh3D.from_fields(triangle_indices=triangles,
+                                                            albedo_factor=[*rgb, 255]),
+                        static=True)
 
     def mesh_vertices(self, entity: str, vertices: np.ndarray) -> None:
         """This moment's vertex positions of a mesh whose surface was logged once."""

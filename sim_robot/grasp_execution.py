@@ -21,6 +21,7 @@ vertices stay physical.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,81 +29,25 @@ import cv2
 import mujoco
 import numpy as np
 
+from sim_robot.grasp_settings import ATTACHED, FRICTION, ExecutionSettings, SlideGrasp
+from sim_robot.pinch import (
+    PAD_THICKNESS_M,
+    PadSettings,
+    PinchedPoints,
+    between_pads,
+    edge_pinch,
+    pad_contacts,
+    pinched_points,
+)
 from sim_robot.robot import JOINT_SPEED_LIMITS, PARK_Q, Sawyer
 from sim_robot.scene import ClothScene
 
 __all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "GraspOutcome", "SlideGrasp",
-           "between_pads", "edge_pinch", "execute_grasp", "pad_contacts"]
-
-PAD_HALF_WIDTH_M = 0.010  # the pads' half extent along the gripper's y
-PAD_LENGTH_M = 0.070  # from the finger base to the fingertip, along z
-PAD_THICKNESS_M = 0.003
+           "between_pads", "edge_pinch", "execute_grasp", "pad_contacts", "pinched_points"]
 
 
-@dataclass(frozen=True)
-class SlideGrasp:
-    """The poses of one sliding grasp, world frame (metres)."""
 
-    pre_slide: np.ndarray  # 4 x 4 TCP pose: lower fingertip before the edge
-    post_slide: np.ndarray  # 4 x 4 TCP pose at the end of the slide
-    tilt_rad: float  # approach tilt from vertical (informative: the rotations carry it)
-    finger_gap_m: float = 0.04  # pad distance during the slide
-
-    @classmethod
-    def toward(cls, point: np.ndarray, direction: np.ndarray, tilt_rad: float = math.pi / 4,
-               finger_gap_m: float = 0.04, before_m: float = 0.02,
-               past_m: float = 0.04) -> SlideGrasp:
-        """A hand-placed grasp in the grasp poses' convention: the lower fingertip at
-        ``point`` (on the cloth's edge), sliding along the horizontal ``direction``."""
-        direction = np.array([direction[0], direction[1], 0.0], float)
-        direction /= np.linalg.norm(direction)
-        down = np.array([0.0, 0.0, -1.0])
-        top_down = np.column_stack([direction, np.cross(down, direction), down])
-        c, s = math.cos(tilt_rad), math.sin(tilt_rad)
-        rotation = top_down @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-        tcp = np.asarray(point, float) + 0.5 * finger_gap_m * rotation[:, 0]
-        poses = []
-        for offset in (-before_m, past_m):
-            pose = np.eye(4)
-            pose[:3, :3], pose[:3, 3] = rotation, tcp + offset * direction
-            poses.append(pose)
-        return cls(poses[0], poses[1], tilt_rad, finger_gap_m)
-
-
-@dataclass(frozen=True)
-class ExecutionSettings:
-    mode: str = "friction"  # or "attached" (see ATTACHED)
-    approach_height_m: float = 0.10  # above the pre-slide pose, before descending
-    tip_clearance_m: float = 0.001  # lower fingertip's lowest corner above the table top
-    table_z_m: float = 0.0
-    speed_fraction: float = 0.5  # of the URDF joint speed limits, for free moves
-    descend_speed_m_s: float = 0.05
-    slide_speed_m_s: float = 0.03
-    lift_speed_m_s: float = 0.10
-    lift_m: float = 0.30
-    close_speed_m_s: float = 0.02  # pad distance per second while closing
-    contact_force_n: float = 0.2  # cloth on each pad's inner face: stop closing there,
-    pinch_opening_m: float = 0.008  # once the pads are this close (a ridge pushes back early)
-    # then squeeze with this constant force (None: hold the servo target where it stopped);
-    # 1 N: below the WSG-32's 5 N minimum, as 30 g of cloth needs a fraction of a newton
-    hold_force_n: float | None = 1.0
-    grip_force_n: float = 5.0  # the servo's force limit (the WSG-32's lowest)
-    hold_s: float = 1.0  # held still after the lift, before judging
-    grasp_timestep_s: float | None = 0.001  # a finer step from closing to the end (None: 4 ms)
-    start_from_park: bool = True  # False: start above the pre-slide pose (fast tests)
-    record_dir: Path | None = None  # side-view PNG per phase
-    waypoint_m: float = 0.005  # Cartesian segments: IK every 5 mm
-    track_tolerance_m: float = 0.005  # TCP this far off the plan: the arm is blocked
-    # hard, stiff, prioritised pad contacts and elliptic cones from the close on: with the
-    # model's soft pads the 0.2 g vertices are pushed through a closing pad
-    stiff_pads: bool = True
-
-
-# the physical pinch (the default; 9/10 in sim_robot/README.md): stiff pads at a 1 ms step from
-# the close on, a constant 1 N squeeze once both pads press the cloth
-FRICTION = ExecutionSettings()
-# the SoftGym-style fallback at the scene's 4 ms step (also 9/10, about 3 times cheaper)
-ATTACHED = ExecutionSettings(mode="attached", grasp_timestep_s=None, hold_force_n=None)
+Observer = Callable[[str, float], None]
 
 
 @dataclass
@@ -120,6 +65,12 @@ class GraspOutcome:
     lowest_z_m: float = math.nan
     opening_m: float = math.nan  # pad distance at the end
     images: dict[str, Path] = field(default_factory=dict)
+    # where the pads' inner faces touch the cloth after the lift and hold (UV on the flat cloth)
+    pinched_points: PinchedPoints | None = None
+    # the same at the end of the close: what the attached fallback attached (its pads need not
+    # press the cloth afterwards, as it follows them)
+    closed_points: PinchedPoints | None = None
+    simulated_s: float = 0.0  # simulated time of the execution
 
     @property
     def held(self) -> bool:
@@ -129,8 +80,10 @@ class GraspOutcome:
 class _Driver:
     """Steps the scene while the arm's servos follow a joint trajectory."""
 
-    def __init__(self, scene: ClothScene, arm: Sawyer, settings: ExecutionSettings):
+    def __init__(self, scene: ClothScene, arm: Sawyer, settings: ExecutionSettings,
+                 observer: Observer | None = None):
         self.scene, self.arm, self.settings = scene, arm, settings
+        self.observer, self.phase, self.time_s, self._next_observation = observer, "start", 0.0, 0.0
         model = scene.model
         # the servos' velocity term lags a moving target by kv/kp x speed: feed it forward
         gains = model.actuator_gainprm[arm.arm_actuators, 0]
@@ -147,6 +100,10 @@ class _Driver:
             self.scene.step()
             if self.attach is not None:
                 self._pin()
+            self.time_s += self.scene.model.opt.timestep
+            if self.observer is not None and self.time_s >= self._next_observation:
+                self.observer(self.phase, self.time_s)
+                self._next_observation += self.settings.observe_every_s
         self.problem = self.problem or self.scene.instability()
         return self.problem is None
 
@@ -172,7 +129,7 @@ class _Driver:
             if not self.step():
                 return False
         self.arm.command(self.scene.data, qs[-1])
-        return self.step(int(0.3 / dt))  # let the servos settle on the last point
+        return self.step(int(self.settings.settle_s / dt))  # servos settle on the last point
 
     def on_track(self, position: np.ndarray, phase: str) -> bool:
         """Did the TCP get where the plan put it? A link pressed against the pedestal or the
@@ -239,73 +196,12 @@ def _timed(qs: np.ndarray, length_m: float, speed_m_s: float, fraction: float) -
     return np.concatenate([[0.0], np.cumsum(np.maximum(steps.max(axis=1), nominal))])
 
 
-def pad_contacts(scene: ClothScene, arm: Sawyer) -> tuple[tuple[set[int], set[int]],
-                                                          tuple[float, float]]:
-    """Cloth vertices (of the elements) pressed by the inner face of the +x pad and of the -x
-    pad right now, and the normal force (N) the cloth puts on each. Contacts on a pad's outer
-    face or its back do not count: cloth there is not between the pads."""
-    model, data = scene.model, scene.data
-    pads = (model.geom(arm.prefix + "pad_pos").id, model.geom(arm.prefix + "pad_neg").id)
-    tcp, rotation = arm.grasp_pose(data)
-    inner = arm.gripper_opening(data) / 2 + PAD_THICKNESS_M / 2  # |x| beyond: outside a pad
-    touching: tuple[set[int], set[int]] = (set(), set())
-    force, wrench = [0.0, 0.0], np.zeros(6)
-    base = model.flex_elemdataadr[0]
-    for i in range(data.ncon):
-        contact = data.contact[i]
-        if contact.dist > contact.includemargin or 0 not in contact.flex:
-            continue  # an inactive contact (within the margin, not pushing)
-        side = 0 if pads[0] in contact.geom else 1 if pads[1] in contact.geom else None
-        if side is None or (1 - 2 * side) * (contact.pos - tcp) @ rotation[:, 0] > inner:
-            continue
-        mujoco.mj_contactForce(model, data, i, wrench)
-        force[side] += wrench[0]
-        slot = int(np.flatnonzero(contact.flex == 0)[0])
-        if contact.elem[slot] >= 0:
-            start = base + 3 * contact.elem[slot]
-            touching[side].update(int(v) for v in model.flex_elem[start:start + 3])
-        elif contact.vert[slot] >= 0:
-            touching[side].add(int(contact.vert[slot]))
-    return touching, (force[0], force[1])
-
-
-def between_pads(scene: ClothScene, arm: Sawyer) -> np.ndarray:
-    """Vertices inside the slab between the pads, widened by the cloth's thickness and half a
-    grid spacing sideways and along the fingers (the 2.5 cm grid is coarser than the pads)."""
-    tcp, rotation = arm.grasp_pose(scene.data)
-    local = (scene.positions() - tcp) @ rotation
-    opening = arm.gripper_opening(scene.data)
-    slack = scene.config.cloth.spacing_m / 2
-    thick = 2 * scene.config.cloth.radius_m + 0.001
-    inside = ((np.abs(local[:, 0]) <= opening / 2 + thick)
-              & (np.abs(local[:, 1]) <= PAD_HALF_WIDTH_M + slack)
-              & (local[:, 2] >= -PAD_LENGTH_M - slack) & (local[:, 2] <= slack))
-    return np.flatnonzero(inside)
-
-
-def edge_pinch(scene: ClothScene, vertices: np.ndarray) -> bool:
-    """Whether ``vertices`` are a single-layer pinch of the cloth's border: one patch of
-    neighbouring grid vertices (two layers of a fold are two patches) that reaches within one
-    grid spacing of the border in UV."""
-    if len(vertices) == 0:
-        return False
-    n, side = scene.config.cloth.vertices, scene.config.cloth.side_m
-    uv = scene.vertex_uv[vertices]
-    border = np.minimum(uv, side - uv).min()
-    cells = np.stack(np.divmod(np.asarray(vertices), n), axis=1)
-    reached, frontier = {0}, [0]
-    while frontier:  # flood fill over the 8-neighbourhood
-        here = cells[frontier.pop()]
-        for j in np.flatnonzero(np.abs(cells - here).max(axis=1) <= 1):
-            if int(j) not in reached:
-                reached.add(int(j))
-                frontier.append(int(j))
-    return len(reached) == len(vertices) and border <= scene.config.cloth.spacing_m + 1e-9
-
-
 def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
-                  settings: ExecutionSettings = ExecutionSettings()) -> GraspOutcome:
-    """Run one sliding pinch grasp in ``scene`` (its cloth already placed) and judge it."""
+                  settings: ExecutionSettings = ExecutionSettings(),
+                  observer: Observer | None = None) -> GraspOutcome:
+    """Run one sliding pinch grasp in ``scene`` (its cloth already placed) and judge it.
+    ``observer(phase, simulated_seconds)`` is called every ``settings.observe_every_s`` of
+    simulated time while the arm moves (e.g. to log the scene to Rerun)."""
     if settings.mode not in ("friction", "attached"):
         raise ValueError(f"mode must be 'friction' or 'attached', not {settings.mode!r}")
     # the mode that held the cloth: "attached" only once vertices were attached
@@ -337,15 +233,16 @@ def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
         q = plans[name][-1]
     outcome.reached, outcome.status = True, "unstable"
 
-    driver = _Driver(scene, arm, settings)
-    saved = _ModelSettings(scene.model, arm)
+    driver = _Driver(scene, arm, settings, observer)
+    saved = PadSettings(scene.model, arm)
     try:
+        driver.phase = "approach"
         ok = _start(driver, q_above.q, grasp.finger_gap_m)
         driver.snapshot("above")
         for name, goal, speed, length in (
                 ("descend", start, settings.descend_speed_m_s, settings.approach_height_m),
                 ("slide", end, settings.slide_speed_m_s, float(np.linalg.norm(end - start)))):
-            qs = plans[name]
+            qs, driver.phase = plans[name], name
             ok = ok and driver.follow(_timed(qs, length, speed, settings.speed_fraction), qs)
             ok = ok and driver.on_track(goal, name)
             driver.snapshot(name)
@@ -355,49 +252,21 @@ def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
             saved.stiffen(settings.grasp_timestep_s or scene.model.opt.timestep)
         if settings.grasp_timestep_s is not None:
             scene.model.opt.timestep = settings.grasp_timestep_s
+        driver.phase = "close"
         ok = _close(driver, outcome, settings, grasp.finger_gap_m)
         driver.snapshot("closed")
         if ok and settings.mode == "attached" and outcome.pinched:
             _attach(driver, outcome)
-        qs = plans["lift"]
+        qs, driver.phase = plans["lift"], "lift"
         ok = ok and driver.follow(_timed(qs, settings.lift_m, settings.lift_speed_m_s,
                                          settings.speed_fraction), qs)
+        driver.phase = "hold"
         ok = ok and driver.step(int(settings.hold_s / scene.model.opt.timestep))
         driver.snapshot("lifted")
         return _finish(outcome, driver, scene, arm, settings)
     finally:
         saved.restore()
         driver.close()
-
-
-class _ModelSettings:
-    """The model fields a grasp changes (step, grip force, pad contacts, friction cone),
-    saved so the scene is the same afterwards."""
-
-    def __init__(self, model: mujoco.MjModel, arm: Sawyer):
-        self.model = model
-        self.pads = np.array([model.geom(arm.prefix + name).id for name in ("pad_pos", "pad_neg")])
-        self.gripper = arm.gripper_actuator
-        self.saved = (model.opt.timestep, model.opt.cone, model.opt.impratio,
-                      model.actuator_forcerange[self.gripper].copy(),
-                      model.geom_priority[self.pads].copy(), model.geom_solref[self.pads].copy(),
-                      model.geom_solimp[self.pads].copy())
-
-    def stiffen(self, timestep: float) -> None:
-        """The pads' contact parameters win over the cloth's (priority), hard (impedance 0.99
-        to 0.999) and as stiff as the step allows (a time constant of 2 steps); elliptic
-        friction cones with impratio 10, so friction does not creep under a light grip."""
-        model = self.model
-        model.geom_priority[self.pads] = 1
-        model.geom_solref[self.pads] = (2 * timestep, 1.0)
-        model.geom_solimp[self.pads, :3] = (0.99, 0.999, 0.001)
-        model.opt.cone, model.opt.impratio = mujoco.mjtCone.mjCONE_ELLIPTIC, 10.0
-
-    def restore(self) -> None:
-        model = self.model
-        (model.opt.timestep, model.opt.cone, model.opt.impratio,
-         model.actuator_forcerange[self.gripper], model.geom_priority[self.pads],
-         model.geom_solref[self.pads], model.geom_solimp[self.pads]) = self.saved
 
 
 def _start(driver: _Driver, q_above: np.ndarray, gap: float) -> bool:
@@ -453,6 +322,7 @@ def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
         data.ctrl[arm.gripper_actuator] = -0.004
     ok = driver.step(int(0.3 / dt))
     touching, _ = pad_contacts(scene, arm)
+    outcome.closed_points = pinched_points(scene, arm)
     outcome.pads_touched = (bool(touching[0]), bool(touching[1]))
     # pads closer than the cloth is thick met through it: whatever they touch is not pinched
     outcome.pinched = all(outcome.pads_touched) and _apart(scene, arm, settings)
@@ -469,12 +339,14 @@ def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawy
             settings: ExecutionSettings) -> GraspOutcome:
     outcome.instability = driver.problem
     outcome.images = dict(driver.images)
+    outcome.simulated_s = driver.time_s
     outcome.opening_m = arm.gripper_opening(scene.data)
     outcome.lowest_z_m = float(np.nanmin(scene.positions()[:, 2]))
     if driver.problem is not None:
         outcome.status = "blocked" if driver.problem.startswith("arm blocked") else "unstable"
         return outcome
     touching, _ = pad_contacts(scene, arm)
+    outcome.pinched_points = pinched_points(scene, arm)
     # between the pads: vertices in the slab, and those of elements pressed by both pads
     # (a pressed element's vertices can lie outside the 2 cm pads on the 2.5 cm grid)
     outcome.between = np.union1d(between_pads(scene, arm),

@@ -3,7 +3,7 @@
 Three passes per capture: the color camera (1280 x 720, lit, painted), the depth camera's
 z-buffer (640 x 576, metres along the optical axis, as the sensor measures), and a ground-
 truth pass through the depth camera with the label texture, emission only, no lights and the
-table hidden, decoded into the paint-class mask and the cloth's visibility.
+table (and a robot) hidden, decoded into the paint-class mask and the cloth's visibility.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from sim_robot.camera import COLOR_SIZE, DEPTH_SIZE
 from sim_robot.paint import decode_label_render
-from sim_robot.scene import TABLE_GROUP, ClothScene
+from sim_robot.scene import ROBOT_GROUP, TABLE_GROUP, ClothScene
 
 
 @dataclass
@@ -40,6 +40,7 @@ class SceneRenderer:
         self._label = mujoco.Renderer(model, DEPTH_SIZE[1], DEPTH_SIZE[0])
         self._label_option = mujoco.MjvOption()
         self._label_option.geomgroup[TABLE_GROUP] = 0
+        self._label_option.geomgroup[ROBOT_GROUP] = 0
 
     def close(self) -> None:
         for renderer in (self._color, self._depth, self._label):

@@ -47,6 +47,8 @@ GRIPPER_STROKE_M = 0.068  # pad distance fully open (34 mm per jaw)
 GRIP_FORCE_RANGE_N = (5.0, 50.0)  # the WSG-32's settable grip force
 GRIPPER_CLOSE_CTRL = -0.005  # servo target past closed: the force limit is the grip force
 PEDESTAL_RADIUS_M = 0.09
+PEDESTAL_SETBACK_M = 0.12  # the column's axis behind the base's (see attach_sawyer)
+PLATE_HALF_THICKNESS_M = 0.01
 # IK restarts around HOME_Q: the last joint turned by a half turn, the elbow and wrist moved,
 # then deterministic scatter (the same seeds every run, so results are reproducible)
 SEED_OFFSETS = np.vstack([
@@ -103,12 +105,24 @@ def attach_sawyer(spec: mujoco.MjSpec, mount: Mount, prefix: str = PREFIX) -> No
     frame.attach_body(robot.body("base"), prefix, "")
     height = mount.position[2] - 0.01  # 1 cm below the base: clear of l0's rounded bottom
     if height > 0:
-        # static, so it never touches the table; contype 1 so the arm and the cloth hit it
+        # static, so it never touches the table; contype 1 so the arm and the cloth hit it.
+        # The column stands behind the base, a plate under the base bridging to it: a column
+        # right under the base would stand in the depth camera's view (its 65 degrees reach
+        # 0.45 m from the centre at the table top; the plate, 28 cm up, is outside the 0.27 m
+        # the view spans at that height), and the wrist would meet it on grasps at the near edge
+        behind = mount.rotation() @ np.array([-PEDESTAL_SETBACK_M, 0.0, 0.0])
+        column = np.array(mount.position[:2]) + behind[:2]
+        plate_top = height - PLATE_HALF_THICKNESS_M
         spec.worldbody.add_geom(
             name=f"{prefix}pedestal", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-            size=[PEDESTAL_RADIUS_M, height / 2, 0],
-            pos=[mount.position[0], mount.position[1], height / 2],
+            size=[PEDESTAL_RADIUS_M, plate_top / 2, 0], pos=[*column, plate_top / 2],
             rgba=[0.2, 0.2, 0.2, 1], contype=1, conaffinity=1, group=2)
+        spec.worldbody.add_geom(
+            name=f"{prefix}pedestal_plate", type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[PEDESTAL_SETBACK_M / 2 + PEDESTAL_RADIUS_M, PEDESTAL_RADIUS_M,
+                  PLATE_HALF_THICKNESS_M],
+            pos=[*(np.array(mount.position[:2]) + behind[:2] / 2), plate_top],
+            quat=list(mount.quat()), rgba=[0.2, 0.2, 0.2, 1], contype=1, conaffinity=1, group=2)
 
 
 def sawyer_world(mount: Mount | None = None) -> mujoco.MjModel:

@@ -18,11 +18,12 @@ import numpy as np
 
 from sim_robot.camera import COLOR_SIZE
 from sim_robot.config import SceneConfig
-from sim_robot.paint import label_texture, paint_classes, paint_texture
+from sim_robot.paint import Paint, label_texture, paint_classes, paint_texture
 
 __all__ = ["ClothScene", "SceneConfig", "scene_xml"]
 
 TABLE_GROUP = 1  # hidden in the ground-truth render
+ROBOT_GROUP = 2  # the arm, its gripper and pedestal (robots/sawyer): hidden there too
 TEXTURE_PX = 512
 
 
@@ -32,10 +33,14 @@ def _rgba(rgb: tuple[int, int, int]) -> str:
 
 def scene_xml(config: SceneConfig, texture_dir: Path) -> str:
     classes = paint_classes(config.cloth.side_m, config.paint, TEXTURE_PX)
+    # the ground truth keeps the paper's regions on an unpainted cloth too: the grasp
+    # evaluation's oracle segments the plain white cloth by them
+    regions = classes if config.paint is not None else paint_classes(
+        config.cloth.side_m, Paint(), TEXTURE_PX)
     paint_png, label_png = texture_dir / "paint.png", texture_dir / "label.png"
     # MuJoCo reads PNG rows top-down like everyone else; only their RGB order matters here
     cv2.imwrite(str(paint_png), paint_texture(classes, config.paint, config.cloth_rgb)[:, :, ::-1])
-    cv2.imwrite(str(label_png), label_texture(classes)[:, :, ::-1])
+    cv2.imwrite(str(label_png), label_texture(regions)[:, :, ::-1])
     table = 2.4  # wider than both cameras see at the table, so every depth pixel hits it
     return f"""
 <mujoco model="paintlabel-cloth">
@@ -138,6 +143,11 @@ class ClothScene:
     def set_state(self, state: np.ndarray) -> None:
         mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_forward(self.model, self.data)
+        self._warnings = self._warning_count()
+
+    def accept_state(self) -> None:
+        """The current state (set from outside, e.g. restored with the warm start) is the
+        new baseline of :meth:`instability`."""
         self._warnings = self._warning_count()
 
     def set_light(self, gain: float) -> None:

@@ -38,13 +38,21 @@ def _root(
 
 
 def _register() -> None:
-    from paintlabel.cli import extract_cmd, grasp_cmd, label_cmd, simulate_cmd, train_cmd
+    from paintlabel.cli import (
+        eval_grasp_cmd,
+        extract_cmd,
+        grasp_cmd,
+        label_cmd,
+        simulate_cmd,
+        train_cmd,
+    )
 
     simulate_cmd.register(app)
     extract_cmd.register(app)
     label_cmd.register(app)
     grasp_cmd.register(app)
     train_cmd.register(app)
+    eval_grasp_cmd.register(app)
 
 
 _register()

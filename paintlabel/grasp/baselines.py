@@ -90,11 +90,17 @@ def canny_color(observation: Observation, *, task: str = "edges", seed: int = 0,
     return _along_gradient("canny-color", pixel, *_scharr(image), 1.0, score=edges)
 
 
-def _harris(method: str, image: np.ndarray, sign: float) -> Grasp:
+def _harris(method: str, image: np.ndarray, sign: float,
+            exclude: tuple[int, int, float] | None = None) -> Grasp:
     """cornerHarris(block 5, ksize 3, k 0.04), 3 x 3 dilation as non-maximum suppression,
-    the strongest corner; direction from the 5 x 5-blurred Scharr gradient there."""
+    the strongest corner; direction from the 5 x 5-blurred Scharr gradient there.
+    ``exclude`` (row, col, radius px): the next-best corner away from an earlier choice."""
     response = cv2.cornerHarris(image.astype(np.float32), 5, 3, 0.04)
     peaks = np.where(cv2.dilate(response, np.ones((3, 3), np.uint8)) == response, response, 0)
+    if exclude is not None:
+        rows, cols = np.ogrid[:peaks.shape[0], :peaks.shape[1]]
+        row, col, radius = exclude
+        peaks[(rows - row) ** 2 + (cols - col) ** 2 <= radius ** 2] = 0
     if not np.any(peaks > 0):
         return Grasp.none(method, "no Harris corner")
     row, col = np.unravel_index(int(np.argmax(peaks)), peaks.shape)
@@ -102,18 +108,20 @@ def _harris(method: str, image: np.ndarray, sign: float) -> Grasp:
     return _along_gradient(method, (int(row), int(col)), gx, gy, sign, score=peaks)
 
 
-def harris_depth(observation: Observation, *, task: str = "corners", seed: int = 0) -> Grasp:
+def harris_depth(observation: Observation, *, task: str = "corners", seed: int = 0,
+                 exclude: tuple[int, int, float] | None = None) -> Grasp:
     depth = filled_depth(observation)
     if isinstance(depth, str):
         return Grasp.none("harris-depth", depth)
-    return _harris("harris-depth", depth, -1.0)
+    return _harris("harris-depth", depth, -1.0, exclude)
 
 
-def harris_color(observation: Observation, *, task: str = "corners", seed: int = 0) -> Grasp:
+def harris_color(observation: Observation, *, task: str = "corners", seed: int = 0,
+                 exclude: tuple[int, int, float] | None = None) -> Grasp:
     image = gray(observation)
     if isinstance(image, str):
         return Grasp.none("harris-color", image)
-    return _harris("harris-color", image, 1.0)
+    return _harris("harris-color", image, 1.0, exclude)
 
 
 def table_plane(points: np.ndarray, tolerance_m: float, seed: int,

@@ -109,15 +109,17 @@ def test_keep_on_table_records_only_the_cloth_let_go_on_the_table(recording, tmp
     assert len(set(np.diff(times))) == 1
 
 
-def test_unpainted_cloth_has_empty_masks(tmp_path):
+def test_unpainted_cloth_has_no_paint_file_but_the_papers_regions_in_its_truth(tmp_path):
     summary = run(tmp_path / "plain.mkv", paint="none", seconds=0.4)
     with open_recording(summary.out) as recording:
         tags = recording.info.file_tags
     assert "PAINTLABEL_PAINT_TOML" not in tags  # nothing to label: no paint file
     assert json.loads(tags["PAINTLABEL_DEPTH_CAMERA_POSE"])[2] == [0.0, 0.0, -1.0, 0.7]
-    for row in pq.read_table(summary.truth).to_pylist():
-        mask = cv2.imdecode(np.frombuffer(row["mask"]["bytes"], np.uint8), cv2.IMREAD_UNCHANGED)
-        assert not mask.any()
+    # the ground truth is the regions a painted cloth would have (the grasp evaluation's
+    # oracle segments the plain cloth by them): corner, outer and inner edge all present
+    masks = [cv2.imdecode(np.frombuffer(row["mask"]["bytes"], np.uint8), cv2.IMREAD_UNCHANGED)
+             for row in pq.read_table(summary.truth).to_pylist()]
+    assert all(mask[:, :, c].any() for mask in masks[:1] for c in range(3))
 
 
 @pytest.mark.parametrize("args, fragment", [

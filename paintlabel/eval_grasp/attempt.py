@@ -1,0 +1,232 @@
+"""One unit of work: every method's grasp on one dropped cloth (trial t, attempt i).
+
+The cloth is dropped once per (trial, attempt) from the seed ``[seed, t, i]`` and every method
+grasps that same state (restored bit for bit, the solver's warm start included), so the methods
+are compared on identical cloths and a unit's rows do not depend on which process ran it or on
+which other methods were asked for.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from paintlabel.errors import PaintlabelError
+from paintlabel.eval_grasp.config import ORACLE, SHIPPED, EvalGraspConfig
+from paintlabel.eval_grasp.judge import JudgeRules, Verdict, judge
+from paintlabel.eval_grasp.observe import Seen, see
+from paintlabel.grasp.record import Grasp
+from paintlabel.grasp.registry import METHODS, run_method
+from paintlabel.grasp.replan import next_best
+
+
+@dataclass(frozen=True, order=True)
+class Unit:
+    trial: int
+    attempt: int
+
+    @property
+    def name(self) -> str:
+        return f"trial-{self.trial:02d}-attempt-{self.attempt:03d}"
+
+
+class Segmentation:
+    """Where "ours" and the ablations get their corner / outer / inner maps from."""
+
+    def __init__(self, spec: str):
+        self.spec = spec
+        self.segmenter = None
+        if spec == ORACLE:
+            self.name = ORACLE
+            return
+        from paintlabel.predict.segmenter import load_segmenter
+
+        if spec == SHIPPED:
+            from paintlabel.models import default_model
+
+            path = default_model()
+            self.name = f"{SHIPPED}:{path.name}"
+        else:
+            path = Path(spec)
+            self.name = str(path)
+        self.segmenter = load_segmenter(path)
+
+    def maps(self, seen: Seen) -> np.ndarray:
+        """(3, H, W) uint8 maps at the model's operating point (> 127.5 is the class)."""
+        if self.segmenter is None:
+            return seen.oracle_maps()
+        from paintlabel.predict.segmenter import operating_maps, probabilities
+
+        return operating_maps(probabilities(self.segmenter, seen.depth_mm),
+                              self.segmenter.thresholds)
+
+
+def execution_settings(pinch: str):
+    """The grasp as evaluated (its reliability measured by bench/bench_pinch.py): started
+    above the pre-slide pose (the arm's free move from its park pose touches nothing), 4 cm
+    above it, descending at 10 cm/s, sliding at 5 cm/s, closing as sim_robot's modes do,
+    lifting 30 cm at 25 cm/s, 0.1 s settling after each move, held 0.3 s before judging."""
+    from sim_robot.grasp_settings import ATTACHED, FRICTION
+
+    base = FRICTION if pinch == "friction" else ATTACHED
+    return replace(base, start_from_park=False, approach_height_m=0.04, descend_speed_m_s=0.10,
+                   slide_speed_m_s=0.05, lift_speed_m_s=0.25, settle_s=0.1, hold_s=0.3)
+
+
+def method_seed(seed: int, unit: Unit, method: str) -> int:
+    index = list(METHODS).index(method)
+    return int(np.random.SeedSequence([seed, unit.trial, unit.attempt, index])
+               .generate_state(1, np.uint32)[0])
+
+
+def _matrix(pose) -> list[float] | None:
+    return None if pose is None else np.asarray(pose, float).reshape(-1).round(9).tolist()
+
+
+class AttemptRunner:
+    """A process's world and segmenter, running units (reused: building them costs ~1 s)."""
+
+    def __init__(self, config: EvalGraspConfig, segmentation: Segmentation | None = None,
+                 rules: JudgeRules = JudgeRules()):
+        from sim_robot.grasp_world import GraspWorld
+
+        self.config, self.rules = config, rules
+        self.methods = config.method_list()
+        self.segmentation = segmentation or Segmentation(config.segmenter)
+        self.world = GraspWorld(config.scene_config())
+        self.settings = execution_settings(config.pinch)
+
+    def close(self) -> None:
+        self.world.close()
+
+    def run(self, unit: Unit, logger=None) -> list[dict]:
+        """The rows of one unit, in the order of ``self.methods``."""
+        config, world = self.config, self.world
+        seed = [config.seed, unit.trial, unit.attempt]
+        started = time.perf_counter()
+        drop = world.drop(seed)
+        stable = drop.stable
+        seen = see(world, [*seed, 1])
+        maps = self.segmentation.maps(seen)
+        drop_s = time.perf_counter() - started
+        if logger is not None:
+            logger.seen(seen, maps)
+        rows = []
+        for name in self.methods:
+            rows.append(self._method(unit, name, seen, maps, drop, stable, drop_s, logger))
+        return rows
+
+    def _method(self, unit: Unit, name: str, seen: Seen, maps: np.ndarray, drop, stable: bool,
+                drop_s: float, logger) -> dict:
+        from sim_robot.grasp_execution import execute_grasp
+        from sim_robot.grasp_settings import SlideGrasp
+
+        config, world = self.config, self.world
+        seed = method_seed(config.seed, unit, name)
+        observation = seen.observation(maps)
+        started = time.perf_counter()
+        grasp = run_method(name, observation, task=config.task, seed=seed)
+        select_s = time.perf_counter() - started
+        started = time.perf_counter()
+        outcome, replanned, chosen_uv, off_cloth = None, False, None, math.inf
+        if grasp.found and stable:
+            for second in (False, True):
+                world.restore(drop.state)
+                chosen_uv, off_cloth = world.surface_uv(grasp.poses.point)
+                poses = grasp.poses
+                observer = None if logger is None else logger.observer(name, world)
+                outcome = execute_grasp(world.scene, world.arm, SlideGrasp(
+                    poses.pre_slide, poses.post_slide, math.radians(45.0)), self.settings,
+                    observer)
+                if outcome.reached or second or not config.replan:
+                    break
+                again = next_best(grasp, observation, task=config.task, seed=seed)
+                if not again.found:
+                    break
+                grasp, replanned = again, True
+        world.restore(drop.state)
+        execute_s = time.perf_counter() - started
+        verdict = self._verdict(grasp, outcome, stable, chosen_uv, off_cloth)
+        row = _row(unit, name, config, self.segmentation.name, seed, grasp, outcome, verdict,
+                   replanned, chosen_uv, off_cloth, drop.tries)
+        row.update(drop_wall_s=drop_s, select_wall_s=select_s, execute_wall_s=execute_s)
+        if logger is not None:
+            logger.outcome(name, grasp, row)
+        return row
+
+    def _verdict(self, grasp: Grasp, outcome, stable: bool, chosen_uv, off_cloth) -> Verdict:
+        pinched = held_points(outcome)
+        empty = np.zeros((0, 2))
+        return judge(
+            found=grasp.found, reachable=outcome is None or outcome.status not in (
+                "unreachable", "blocked"),
+            stable=stable and (outcome is None or outcome.status != "unstable"),
+            lifted=outcome is not None and outcome.held, task=self.config.task,
+            side_m=self.config.cloth_size_m,
+            pinched_pos=empty if pinched is None else pinched.on(0).uv,
+            pinched_neg=empty if pinched is None else pinched.on(1).uv,
+            chosen_uv=chosen_uv, chosen_off_cloth_m=off_cloth,
+            between_uv=None if outcome is None else self.world.scene.vertex_uv[outcome.between],
+            rules=self.rules,
+            status="" if outcome is None else outcome.status)
+
+
+def held_points(outcome):
+    """Where the pads hold the cloth: their contacts after the lift — or, for cloth the
+    attached fallback carried, at the end of the close (its pads need not press it later)."""
+    if outcome is None:
+        return None
+    after = outcome.pinched_points
+    if outcome.mode == "attached" and (after is None or not (after.pad == 0).any()
+                                       or not (after.pad == 1).any()):
+        return outcome.closed_points
+    return after
+
+
+def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: int,
+         grasp: Grasp, outcome, verdict: Verdict, replanned: bool, chosen_uv, off_cloth: float,
+         drop_tries: int) -> dict:
+    poses = grasp.poses
+    pinched = held_points(outcome)
+
+    def number(value: float) -> float | None:
+        return None if value is None or not math.isfinite(value) else float(value)
+
+    return {
+        "method": name, "task": config.task, "trial": unit.trial, "attempt": unit.attempt,
+        "seed": config.seed, "method_seed": seed, "segmenter": segmenter,
+        "pinch_mode": config.pinch,
+        "held_by": outcome.mode if outcome is not None and outcome.held else None,
+        "found": grasp.found, "reason": grasp.reason, "replanned": replanned,
+        "u": grasp.u, "v": grasp.v, "alpha": number(grasp.alpha),
+        "uncertainty": number(grasp.uncertainty),
+        "grasp_point": None if poses is None else np.round(poses.point, 9).tolist(),
+        "slide_direction": None if poses is None else np.round(poses.direction, 9).tolist(),
+        "pre_slide": _matrix(None if poses is None else poses.pre_slide),
+        "post_slide": _matrix(None if poses is None else poses.post_slide),
+        "chosen_uv": None if chosen_uv is None else np.round(chosen_uv, 9).tolist(),
+        "chosen_off_cloth_m": number(off_cloth),
+        "status": None if outcome is None else outcome.status,
+        "success": verdict.success, "cause": verdict.cause, "detail": verdict.detail,
+        "layers": verdict.layers, "reach_m": number(verdict.reach_m),
+        "fold_m": number(verdict.fold_m), "chosen_m": number(verdict.chosen_m),
+        "pinched_uv": [] if pinched is None else np.round(pinched.uv, 9).reshape(-1).tolist(),
+        "pinched_pad": [] if pinched is None else pinched.pad.astype(int).tolist(),
+        "between_vertices": [] if outcome is None else np.asarray(outcome.between).tolist(),
+        "drop_tries": drop_tries,
+        "simulated_s": 0.0 if outcome is None else float(outcome.simulated_s),
+    }
+
+
+def check_segmenter(config: EvalGraspConfig) -> Segmentation:
+    """The segmenter, loaded before anything is written: a bad folder is one clear line."""
+    try:
+        return Segmentation(config.segmenter)
+    except PaintlabelError:
+        raise
+    except Exception as exc:  # an unreadable model file is the user's input, not our bug
+        raise PaintlabelError(f"cannot load the segmenter ({exc})", config.segmenter) from None

@@ -1,0 +1,137 @@
+"""Settings of ``paintlabel eval-grasp``, checked before anything is simulated."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from paintlabel.config import check_bounds, setting
+from paintlabel.errors import PaintlabelError
+from paintlabel.workspace import DEFAULT_WORKSPACE, EVAL
+
+ORACLE, SHIPPED = "oracle", "shipped"
+# the paper's cloth: what the shipped segmenter was trained on (paintlabel simulate defaults)
+DEFAULT_CLOTH_YOUNG = 3.4e7
+
+
+def check_gl() -> None:
+    """MuJoCo can open an offscreen OpenGL context (the attempts render what the camera sees)."""
+    backend = os.environ.setdefault("MUJOCO_GL", "egl")
+    if backend not in ("egl", "osmesa", "glfw"):
+        raise PaintlabelError(f"MUJOCO_GL={backend!r} is not a GL backend MuJoCo knows (egl, "
+                              "osmesa or glfw)")
+    try:
+        import mujoco
+
+        context = mujoco.GLContext(16, 16)
+        context.make_current()
+        context.free()
+    except Exception as exc:  # each backend fails in its own way
+        raise PaintlabelError(f"MuJoCo cannot open an OpenGL context with MUJOCO_GL={backend} "
+                              f"({exc}); install EGL (libegl1) or OSMesa") from None
+
+
+@dataclass
+class EvalGraspConfig:
+    # "shipped" (the model in paintlabel.models), "oracle" (the simulator's ground truth), or
+    # a paintlabel train run folder / model folder
+    segmenter: str = SHIPPED
+    task: Literal["edges", "corners"] = "edges"
+    methods: str = "all"  # "all" (every method that does the task) or "ours,canny-depth,..."
+    trials: int = setting(3, ge=1)
+    attempts: int = setting(10, ge=1)  # per trial and method
+    seed: int = 0
+    workers: int = setting(1, ge=1)
+    engine: Literal["processes", "ray"] = "processes"
+    out: Path | None = None  # default datasets/sim/eval/<segmenter>-<task>
+    rrd: bool = False  # each attempt in Rerun: OUT/rrd/trial-T-attempt-A.rrd
+    resume: bool = False
+    overwrite: bool = False
+    # what holds the cloth in the lift: "friction" (pads and friction alone, physical) or
+    # "attached" (the SoftGym-style fallback: the cloth between the closed pads follows them)
+    pinch: Literal["friction", "attached"] = "friction"
+    replan: bool = True  # an unreachable grasp is re-planned once with the next-best one
+    cloth_size_m: float = setting(0.305, gt=0, flag="--cloth-size")
+    cloth_color: str = "#ECECE8"
+    cloth_young: float = setting(DEFAULT_CLOTH_YOUNG, gt=0)  # Pa: the cloth's stiffness
+    # 17 per side (1.9 cm apart), finer than simulate's 13 (2.5 cm): a 2.5 cm grid cannot fold
+    # less than 2.5 cm of cloth, so the paper's 2 cm rule needs a finer one (measured by
+    # bench/bench_pinch.py: 13 and 17/19 vertices disagree on hand-placed grasps, 17 and 19 agree)
+    vertices: int = setting(17, ge=5)
+    progress: bool = True
+
+    @property
+    def out_dir(self) -> Path:
+        if self.out is not None:
+            return Path(self.out)
+        name = Path(self.segmenter).name if self.segmenter not in (ORACLE, SHIPPED) \
+            else self.segmenter
+        return DEFAULT_WORKSPACE / EVAL / f"{name}-{self.task}"
+
+    def method_list(self) -> list[str]:
+        from paintlabel.grasp.registry import METHODS, method_names
+
+        if self.methods.strip() == "all":
+            return [name for name, method in METHODS.items() if self.task in method.tasks]
+        try:
+            names = method_names(self.methods)
+        except ValueError as exc:
+            raise PaintlabelError(f"--methods: {exc}") from None
+        wrong = [name for name in names if self.task not in METHODS[name].tasks]
+        if wrong:
+            verb = "does" if len(wrong) == 1 else "do"
+            raise PaintlabelError(f"--methods: {', '.join(wrong)} {verb} not do {self.task} "
+                                  f"(only {', '.join(METHODS[wrong[0]].tasks)})")
+        if len(set(names)) != len(names):
+            raise PaintlabelError("--methods names a method twice")
+        return names
+
+    def validate(self) -> None:
+        """One clear line for the first nonsense setting; nothing has been written yet."""
+        check_bounds(self)
+        if self.task not in ("edges", "corners"):
+            raise PaintlabelError(f"--task must be edges or corners (got {self.task!r})")
+        if self.engine not in ("processes", "ray"):
+            raise PaintlabelError(f"--engine must be processes or ray (got {self.engine!r})")
+        if self.pinch not in ("friction", "attached"):
+            raise PaintlabelError(f"--pinch must be friction or attached (got {self.pinch!r})")
+        if self.resume and self.overwrite:
+            raise PaintlabelError("--resume and --overwrite exclude each other")
+        self.method_list()
+        from paintlabel.simulate.config import parse_color
+
+        parse_color(self.cloth_color)
+        problems = self.scene_config().validate()
+        if problems:
+            raise PaintlabelError(problems[0])
+        if self.segmenter not in (ORACLE, SHIPPED) and not Path(self.segmenter).is_dir():
+            raise PaintlabelError("--segmenter is not oracle, shipped or a folder",
+                                  self.segmenter)
+        out = self.out_dir
+        if out.exists() and not out.is_dir():
+            raise PaintlabelError("exists and is not a folder", out)
+        if out.exists() and any(out.iterdir()) and not (self.resume or self.overwrite):
+            raise PaintlabelError("exists (use --resume to continue it or --overwrite to "
+                                  "replace it)", out)
+        check_gl()
+
+    def scene_config(self):
+        from paintlabel.simulate.config import parse_color
+        from sim_robot.cloth import ClothConfig
+        from sim_robot.config import SceneConfig
+
+        cloth = ClothConfig(side_m=self.cloth_size_m, vertices=self.vertices,
+                            young=self.cloth_young)
+        return SceneConfig(cloth=cloth, paint=None, cloth_rgb=parse_color(self.cloth_color))
+
+    def fingerprint(self) -> dict:
+        """What decides the attempts' results: a resumed run must match it (workers, engine,
+        rrd, progress and the output flags do not change a result)."""
+        from paintlabel.config import to_table
+
+        table = to_table(self)
+        for key in ("workers", "engine", "out", "rrd", "resume", "overwrite", "progress"):
+            table.pop(key, None)
+        return table

@@ -1,0 +1,92 @@
+"""One (trial, attempt) of the grasp evaluation in Rerun: ``OUT/rrd/<unit>.rrd``.
+
+What the camera saw (depth, registered color, the segmenter's regions, every method's grasp as
+an arrow on the depth image), and per method the 3-D scene over the grasp's simulated time
+(``sim_time``): the table, the cloth mesh and every robot geom at its pose, with the outcome as
+text. Entity layout::
+
+    image/depth, image/color, image/regions, image/grasps/<method>
+    <method>/world/{table, cloth, robot/<geom>}, <method>/outcome
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from paintlabel.overlay import MAGENTA, annotation_classes
+
+SIM_TIME = "sim_time"
+CLOTH_RGB = (236, 236, 232)
+_KINDS = {6: "box", 3: "capsule", 5: "cylinder", 2: "sphere"}  # mjtGeom ids
+
+
+class AttemptLogger:
+    def __init__(self, path: Path, unit, config):
+        from paintlabel.rerun_log import RerunLog
+
+        self.log = RerunLog(path, application_id="paintlabel-eval-grasp",
+                            recording_id=f"eval-{config.seed}-{unit.name}")
+        self.log.annotation_context("image", annotation_classes())
+        self._static_done: set[str] = set()
+
+    def close(self) -> None:
+        self.log.close()
+
+    def seen(self, seen, maps: np.ndarray) -> None:
+        from paintlabel.overlay import class_ids
+
+        log = self.log
+        log.set_seconds(SIM_TIME, 0.0)
+        log.depth_image("image/depth", seen.depth_mm)
+        log.image("image/color", seen.color)
+        log.segmentation("image/regions", class_ids(np.moveaxis(np.asarray(maps) > 127, 0, 2)))
+
+    def observer(self, method: str, world):
+        """A ``sim_robot.grasp_execution`` observer logging ``method``'s scene."""
+        log, scene, model = self.log, world.scene, world.scene.model
+        root = f"{method}/world"
+        geoms = [g for g in self._robot_geoms(world) if int(model.geom_type[g]) in _KINDS]
+        if method not in self._static_done:
+            self._static_done.add(method)
+            half = world.config.workspace_m / 2
+            log.box(f"{root}/table", [0, 0, -0.01], [half, half, 0.01], world.config.table_rgb)
+            log.mesh_colored(f"{root}/cloth", world.elements, CLOTH_RGB)
+            for geom in geoms:
+                rgb = tuple(int(255 * c) for c in model.geom_rgba[geom][:3])
+                log.solid(f"{root}/robot/{self._name(model, geom)}",
+                          _KINDS[int(model.geom_type[geom])], model.geom_size[geom], rgb)
+
+        def observe(phase: str, seconds: float) -> None:
+            data = scene.data
+            log.set_seconds(SIM_TIME, seconds)
+            log.mesh_vertices(f"{root}/cloth", scene.positions())
+            for geom in geoms:
+                log.pose(f"{root}/robot/{self._name(model, geom)}", data.geom_xpos[geom],
+                         data.geom_xmat[geom].reshape(3, 3))
+
+        return observe
+
+    def outcome(self, method: str, grasp, row: dict) -> None:
+        log = self.log
+        if grasp.found:
+            log.arrows2d(f"image/grasps/{method}", (grasp.u, grasp.v),
+                         (40.0 * grasp.direction[0], 40.0 * grasp.direction[1]), MAGENTA, method)
+        verdict = "success" if row["success"] else f"failure ({row['cause']})"
+        log.text(f"{method}/outcome", f"{method}: {verdict}: {row['detail']}")
+        if row.get("grasp_point") is not None:
+            direction = np.asarray(row["slide_direction"]) * 0.05
+            log.arrows3d(f"{method}/world/grasp", row["grasp_point"], direction, MAGENTA, method)
+
+    @staticmethod
+    def _robot_geoms(world) -> list[int]:
+        model, bodies = world.scene.model, set(world.arm.body_ids.tolist())
+        return [g for g in range(model.ngeom)
+                if (model.geom(g).name or "").startswith(world.arm.prefix)
+                or int(model.geom_bodyid[g]) in bodies]
+
+    @staticmethod
+    def _name(model, geom: int) -> str:
+        name = model.geom(geom).name
+        return (name.replace("/", "_") if name else f"geom{geom}")

@@ -1,0 +1,105 @@
+"""Real grasp evaluations with tiny settings (a 7 x 7-vertex cloth, two methods, two dropped
+cloths, the attached pinch): what the output holds, that a run killed with SIGKILL and resumed
+with another worker count gives the rows of one uninterrupted run, and that Ray gives them too.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import cv2
+import pyarrow.parquet as pq
+import pytest
+
+from schemas.attempts import ATTEMPTS_V1, TIMING_COLUMNS
+from tests.extract.helpers import run_cli
+
+TINY = ["--segmenter", "oracle", "--pinch", "attached", "--methods", "ours,canny-depth",
+        "--trials", "1", "--attempts", "2", "--vertices", "7", "--seed", "3"]
+
+
+def rows(out, **where) -> list[dict]:
+    table = pq.read_table(out / "attempts.parquet").to_pylist()
+    for row in table:
+        for column in TIMING_COLUMNS:
+            row.pop(column)
+    return [row for row in table if all(row[k] == v for k, v in where.items())]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("eval") / "reference"
+    result = run_cli("eval-grasp", *TINY, "--out", out)
+    assert result.returncode == 0, result.stderr
+    assert "eval-grasp: 4 attempts" in result.stdout
+    return out
+
+
+def test_the_output_is_an_attempts_table_with_its_results(reference):
+    ATTEMPTS_V1.validate(pq.read_schema(reference / "attempts.parquet"))
+    table = rows(reference)
+    assert [(r["attempt"], r["method"]) for r in table] == [
+        (0, "ours"), (0, "canny-depth"), (1, "ours"), (1, "canny-depth")]
+    for row in table:
+        assert row["segmenter"] == "oracle" and row["pinch_mode"] == "attached"
+        assert (row["cause"] is None) == row["success"]
+        if row["found"]:
+            assert len(row["pre_slide"]) == 16 and len(row["grasp_point"]) == 3
+            assert row["status"] is not None
+        if row["success"]:
+            assert row["status"] == "lifted" and row["layers"] >= 1
+            assert len(row["pinched_uv"]) == 2 * len(row["pinched_pad"]) > 0
+    md = (reference / "results.md").read_text()
+    assert "| Ours |" in md and "0.70 ± 0.20" in md and "## Failure causes" in md
+    chart = cv2.imread(str(reference / "results.png"))
+    assert chart is not None and chart.shape[0] > 300
+    manifest = json.loads((reference / "eval.json").read_text())
+    assert manifest["settings"]["vertices"] == 7 and manifest["schema"] == "attempts/1"
+    assert sorted(p.name for p in (reference / "parts").iterdir()) == [
+        "trial-00-attempt-000.parquet", "trial-00-attempt-001.parquet"]
+
+
+def test_killed_then_resumed_with_another_worker_count_equals_the_uninterrupted_run(
+        reference, tmp_path):
+    out = tmp_path / "killed"
+    process = subprocess.Popen([sys.executable, "-m", "paintlabel", "eval-grasp", *TINY,
+                                "--out", str(out), "--workers", "2"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and not list((out / "parts").glob("*.parquet")):
+        assert process.poll() is None, "finished before it could be killed"
+        time.sleep(0.2)
+    os.killpg(process.pid, signal.SIGKILL)  # the driver and its worker processes
+    process.wait()
+    assert len(list((out / "parts").glob("*.parquet"))) == 1
+    assert not (out / "attempts.parquet").exists()
+    result = run_cli("eval-grasp", *TINY, "--out", out, "--resume")
+    assert result.returncode == 0, result.stderr
+    assert "(1 resumed)" in result.stdout
+    assert rows(out) == rows(reference)
+    # a resume with other settings is refused, naming the setting
+    again = run_cli("eval-grasp", *TINY, "--out", out, "--resume", "--seed", "4")
+    assert again.returncode == 2 and "seed" in again.stderr
+
+
+def test_ray_gives_the_rows_of_the_local_run_and_logs_each_attempt(reference, tmp_path):
+    pytest.importorskip("ray")
+    chunk = pytest.importorskip("rerun.chunk")
+    out = tmp_path / "ray"
+    tiny = list(TINY)
+    tiny[tiny.index("--methods") + 1] = "canny-depth"
+    tiny[tiny.index("--attempts") + 1] = "1"
+    result = run_cli("eval-grasp", *tiny, "--out", out, "--engine", "ray", "--workers", "2",
+                     "--rrd")
+    assert result.returncode == 0, result.stderr
+    assert rows(out) == rows(reference, method="canny-depth", attempt=0)
+    summary = chunk.RrdReader(out / "rrd" / "trial-00-attempt-000.rrd").store().summary()
+    for entity in ("/image/depth", "/image/color", "/image/regions", "/canny-depth/outcome",
+                   "/canny-depth/world/cloth", "/canny-depth/world/table"):
+        assert entity in summary, entity
+    assert "Transform3D" in summary and "Mesh3D:vertex_positions" in summary
+

@@ -1,0 +1,77 @@
+"""The world of a grasp attempt: a seeded drop, the arm out of the camera's view, the ground
+truth without the robot, and where on the flat cloth a world point lies."""
+
+import numpy as np
+import pytest
+
+from sim_robot.cloth import ClothConfig
+from sim_robot.config import SceneConfig
+from sim_robot.grasp_world import GraspWorld, _closest_on_triangles
+from sim_robot.render import SceneRenderer
+from sim_robot.scene import ClothScene
+
+CONFIG = SceneConfig(paint=None, cloth=ClothConfig(vertices=7))
+
+
+@pytest.fixture(scope="module")
+def world():
+    world = GraspWorld(CONFIG)
+    yield world
+    world.close()
+
+
+def test_a_seed_drops_the_same_cloth_and_another_seed_another(world):
+    first = world.drop([1, 0, 0])
+    again = world.drop([1, 0, 0])
+    other = world.drop([1, 0, 1])
+    assert first.stable and first.tries == 1
+    assert np.array_equal(first.state, again.state)
+    assert not np.array_equal(first.state, other.state)
+    world.restore(first.state)
+    heights = world.scene.positions()[:, 2]
+    # dropped and settled on the table: touching it, crumpled (not all flat)
+    assert heights.min() < 0.01 and heights.max() > 0.004 and heights.max() < 0.15
+
+
+def test_the_parked_arm_is_out_of_the_cameras_view_and_out_of_the_truth(world):
+    world.restore(world.drop([2, 0, 0]).state)
+    with_arm = world.render()
+    plain = ClothScene(CONFIG)
+    plain.set_positions(world.scene.positions())
+    renderer = SceneRenderer(plain)
+    try:
+        qpos = plain.data.qpos.copy()
+        without = renderer.render(qpos)
+    finally:
+        renderer.close()
+    assert np.allclose(with_arm.depth_m, without.depth_m, atol=1e-4)
+    assert np.array_equal(with_arm.mask, without.mask)
+    # the unpainted cloth's ground truth still has the paper's regions (the oracle's maps)
+    assert with_arm.mask[:, :, 1].any() and with_arm.mask[:, :, 2].any()
+    # and the cloth is white in color: no paint (red minus blue stays small everywhere)
+    color = with_arm.color_rgb.astype(int)
+    assert np.abs(color[..., 0] - color[..., 2]).max() < 40
+
+
+def test_surface_uv_of_points_on_and_above_a_flat_cloth(world):
+    world.scene.place_flat(np.zeros(2), 0.0)
+    side = CONFIG.cloth.side_m
+    for u, v in ((0.0, 0.0), (0.1, 0.2), (side, 0.07)):
+        point = np.array([u - side / 2, v - side / 2, CONFIG.cloth.radius_m])
+        uv, distance = world.surface_uv(point)
+        assert np.allclose(uv, (u, v), atol=1e-9) and distance < 1e-9
+    uv, distance = world.surface_uv(np.array([0.0, 0.0, 0.05]))
+    assert np.allclose(uv, (side / 2, side / 2), atol=1e-9)
+    assert distance == pytest.approx(0.05 - CONFIG.cloth.radius_m)
+    # beside the cloth: the nearest point is on its border
+    uv, distance = world.surface_uv(np.array([side / 2 + 0.03, 0.0, CONFIG.cloth.radius_m]))
+    assert uv[0] == pytest.approx(side) and distance == pytest.approx(0.03)
+
+
+def test_closest_points_on_a_triangle_inside_on_a_side_and_at_a_corner():
+    triangle = np.array([[[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]])
+    for point, expected in (([0.2, 0.2, 1.0], [0.2, 0.2, 0]), ([0.5, -1.0, 0], [0.5, 0, 0]),
+                            ([2.0, -1.0, 0], [1, 0, 0]), ([1.0, 1.0, 0], [0.5, 0.5, 0])):
+        closest, weights = _closest_on_triangles(triangle, np.array(point))
+        assert np.allclose(closest[0], expected)
+        assert np.allclose(weights[0] @ triangle[0], expected)
