@@ -172,7 +172,14 @@ class AttemptRunner:
             chosen_uv=chosen_uv, chosen_off_cloth_m=off_cloth,
             between_uv=None if outcome is None else self.world.scene.vertex_uv[outcome.between],
             rules=self.rules,
-            status="" if outcome is None else outcome.status)
+            status="" if outcome is None else outcome.status,
+            problem=None if outcome is None else _problem(outcome))
+
+
+def _problem(outcome) -> str | None:
+    if outcome.status == "unreachable":
+        return f"unreachable: {outcome.unreachable} (re-planned once)"
+    return outcome.instability
 
 
 def held_points(outcome):

@@ -81,20 +81,22 @@ def judge(*, found: bool, reachable: bool, stable: bool, lifted: bool, task: str
           side_m: float, pinched_pos: np.ndarray, pinched_neg: np.ndarray,
           chosen_uv: np.ndarray | None, chosen_off_cloth_m: float,
           between_uv: np.ndarray | None = None, rules: JudgeRules = JudgeRules(),
-          status: str = "") -> Verdict:
+          status: str = "", problem: str | None = None) -> Verdict:
     """The verdict of one attempt (see the module docstring). ``pinched_*``: UV points the +x
     and -x pads' inner faces touch after the lift; ``between_uv``: UV of the cloth vertices
     lying between the pads (the pads press a coarse cloth at a few points only, so what they
     hold reaches as far as either); ``chosen_uv``: the flat-cloth point under the method's
-    grasp point, ``chosen_off_cloth_m`` how far that point was from the cloth."""
+    grasp point, ``chosen_off_cloth_m`` how far that point was from the cloth; ``problem`` what
+    made it unreachable or unstable, for the detail."""
     band = rules.band(task)
     feature = "the border" if task == "edges" else "a corner"
     if not found:
         return Verdict(False, "no grasp", "the method found no grasp")
     if not reachable:
-        return Verdict(False, "unreachable", "out of the arm's reach (re-planned once)")
+        return Verdict(False, "unreachable", problem or "out of the arm's reach (re-planned once)")
     if not stable:
-        return Verdict(False, "unstable", "the simulation went unstable")
+        return Verdict(False, "unstable", f"the simulation went unstable ({problem})" if problem
+                       else "the simulation went unstable")
     chosen = math.inf if chosen_uv is None or chosen_off_cloth_m > rules.off_cloth_m else float(
         feature_distance(chosen_uv, side_m, task)[0])
     on_feature = chosen <= band

@@ -12,7 +12,8 @@ from paintlabel.cli import app
 from tests.conftest import REPO
 
 README = (REPO / "README.md").read_text()
-COMMANDS = ("simulate", "extract", "label", "grasp", "train", "predict", "export")
+COMMANDS = ("simulate", "extract", "label", "grasp", "train", "predict", "export",
+            "eval-grasp")
 
 
 def command_options(name: str) -> set[str]:

@@ -1,0 +1,91 @@
+"""What a grasp attempt costs, and the evaluation tables' figures.
+
+``one``: one dropped cloth and one method's grasp in this process (one core), timed by phase::
+
+    python bench/bench_eval_grasp.py one --method ours --pinch attached
+
+``summary OUT...``: per eval-grasp output folder, the success per method and the wall time per
+attempt from its ``attempts.parquet`` (the drop shared by a cloth's methods counted once per
+cloth)::
+
+    python bench/bench_eval_grasp.py summary datasets/sim/eval/oracle-edges
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def one(args) -> None:
+    from paintlabel.eval_grasp.attempt import AttemptRunner, Unit
+    from paintlabel.eval_grasp.config import EvalGraspConfig
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    config = EvalGraspConfig(segmenter=args.segmenter, methods=args.method, pinch=args.pinch,
+                             vertices=args.vertices, task=args.task)
+    started = time.perf_counter()
+    runner = AttemptRunner(config)
+    built = time.perf_counter() - started
+    for attempt in range(args.attempts):
+        started = time.perf_counter()
+        [row] = runner.run(Unit(0, attempt))
+        total = time.perf_counter() - started
+        print(f"attempt {attempt}: {total:.1f} s wall = drop and view {row['drop_wall_s']:.1f} s "
+              f"+ selection {row['select_wall_s']:.2f} s + execution {row['execute_wall_s']:.1f} s "
+              f"({row['simulated_s']:.1f} s simulated); {row['status']}, "
+              f"{'success' if row['success'] else row['cause']} (world built in {built:.1f} s)",
+              flush=True)
+    runner.close()
+
+
+def summary(args) -> None:
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    for out in args.outs:
+        rows = pq.read_table(Path(out) / "attempts.parquet").to_pylist()
+        by_method = defaultdict(list)
+        for row in rows:
+            by_method[row["method"]].append(row)
+        cloths = {(row["trial"], row["attempt"]): row["drop_wall_s"] for row in rows}
+        per_attempt = (sum(row["select_wall_s"] + row["execute_wall_s"] for row in rows)
+                       + sum(cloths.values())) / len(rows)
+        print(f"{out}: {len(rows)} attempts on {len(cloths)} cloths; {per_attempt:.1f} s wall "
+              f"per attempt (drop and view {np.mean(list(cloths.values())):.1f} s per cloth, "
+              f"execution {np.mean([r['execute_wall_s'] for r in rows]):.1f} s, "
+              f"{np.mean([r['simulated_s'] for r in rows]):.1f} s simulated)")
+        for method, mine in by_method.items():
+            trials = sorted({row["trial"] for row in mine})
+            rates = [np.mean([row["success"] for row in mine if row["trial"] == t])
+                     for t in trials]
+            causes = Counter(row["cause"] for row in mine if row["cause"])
+            print(f"  {method:28s} {np.mean(rates):.2f} ± {np.std(rates):.2f} "
+                  f"({sum(r['success'] for r in mine)}/{len(mine)})  {dict(causes)}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    single = commands.add_parser("one")
+    single.add_argument("--method", default="ours")
+    single.add_argument("--segmenter", default="oracle")
+    single.add_argument("--pinch", default="attached", choices=("attached", "friction"))
+    single.add_argument("--task", default="edges", choices=("edges", "corners"))
+    single.add_argument("--vertices", type=int, default=17)
+    single.add_argument("--attempts", type=int, default=1)
+    single.set_defaults(run=one)
+    table = commands.add_parser("summary")
+    table.add_argument("outs", nargs="+")
+    table.set_defaults(run=summary)
+    args = parser.parse_args()
+    args.run(args)
+
+
+if __name__ == "__main__":
+    main()
