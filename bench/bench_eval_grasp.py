@@ -9,6 +9,9 @@ attempt from its ``attempts.parquet`` (the drop shared by a cloth's methods coun
 cloth)::
 
     python bench/bench_eval_grasp.py summary datasets/sim/eval/oracle-edges
+
+``rejudge OUT...``: judge an evaluation again from its rows' facts (nothing is simulated), then
+summarize it.
 """
 
 from __future__ import annotations
@@ -69,6 +72,15 @@ def summary(args) -> None:
                   f"({sum(r['success'] for r in mine)}/{len(mine)})  {dict(causes)}")
 
 
+def rejudge(args) -> None:
+    from paintlabel.eval_grasp.stage import rejudge as run
+
+    for out in args.outs:
+        rows = run(Path(out))
+        print(f"{out}: {len(rows)} attempts judged again")
+    summary(args)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -83,6 +95,9 @@ def main() -> None:
     table = commands.add_parser("summary")
     table.add_argument("outs", nargs="+")
     table.set_defaults(run=summary)
+    again = commands.add_parser("rejudge", help="judge OUT's attempts again from their facts")
+    again.add_argument("outs", nargs="+")
+    again.set_defaults(run=rejudge)
     args = parser.parse_args()
     args.run(args)
 

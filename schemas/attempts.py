@@ -47,6 +47,7 @@ ATTEMPTS_V1 = Contract(
         pa.field("chosen_uv", pa.list_(_F64)),  # (2,) the flat-cloth point under grasp_point
         pa.field("chosen_off_cloth_m", _F64),  # how far grasp_point was from the cloth
         pa.field("status", pa.string()),  # execution: lifted, tangled, dropped, missed, ...
+        pa.field("problem", pa.string()),  # what made it unreachable, blocked or unstable
         pa.field("success", pa.bool_(), nullable=False),
         pa.field("cause", pa.string()),  # misdetection, grasp error, no grasp, unreachable,
         # unstable (null for a success)

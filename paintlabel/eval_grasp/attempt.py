@@ -150,30 +150,14 @@ class AttemptRunner:
                 grasp, replanned = again, True
         world.restore(drop.state)
         execute_s = time.perf_counter() - started
-        verdict = self._verdict(grasp, outcome, stable, chosen_uv, off_cloth)
-        row = _row(unit, name, config, self.segmentation.name, seed, grasp, outcome, verdict,
-                   replanned, chosen_uv, off_cloth, drop.tries)
+        row = _row(unit, name, config, self.segmentation.name, seed, grasp, outcome,
+                   replanned, chosen_uv, off_cloth, drop.tries, stable)
+        row.update(verdict_fields(verdict_of_row(row, config, self.rules,
+                                                 self.world.scene.vertex_uv)))
         row.update(drop_wall_s=drop_s, select_wall_s=select_s, execute_wall_s=execute_s)
         if logger is not None:
             logger.outcome(name, grasp, row)
         return row
-
-    def _verdict(self, grasp: Grasp, outcome, stable: bool, chosen_uv, off_cloth) -> Verdict:
-        pinched = held_points(outcome)
-        empty = np.zeros((0, 2))
-        return judge(
-            found=grasp.found, reachable=outcome is None or outcome.status not in (
-                "unreachable", "blocked"),
-            stable=stable and (outcome is None or outcome.status != "unstable"),
-            lifted=outcome is not None and outcome.held, task=self.config.task,
-            side_m=self.config.cloth_size_m,
-            pinched_pos=empty if pinched is None else pinched.on(0).uv,
-            pinched_neg=empty if pinched is None else pinched.on(1).uv,
-            chosen_uv=chosen_uv, chosen_off_cloth_m=off_cloth,
-            between_uv=None if outcome is None else self.world.scene.vertex_uv[outcome.between],
-            rules=self.rules,
-            status="" if outcome is None else outcome.status,
-            problem=None if outcome is None else _problem(outcome))
 
 
 def _problem(outcome) -> str | None:
@@ -195,8 +179,8 @@ def held_points(outcome):
 
 
 def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: int,
-         grasp: Grasp, outcome, verdict: Verdict, replanned: bool, chosen_uv, off_cloth: float,
-         drop_tries: int) -> dict:
+         grasp: Grasp, outcome, replanned: bool, chosen_uv, off_cloth: float,
+         drop_tries: int, stable: bool) -> dict:
     poses = grasp.poses
     pinched = held_points(outcome)
 
@@ -217,16 +201,51 @@ def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: i
         "post_slide": _matrix(None if poses is None else poses.post_slide),
         "chosen_uv": None if chosen_uv is None else np.round(chosen_uv, 9).tolist(),
         "chosen_off_cloth_m": number(off_cloth),
-        "status": None if outcome is None else outcome.status,
-        "success": verdict.success, "cause": verdict.cause, "detail": verdict.detail,
-        "layers": verdict.layers, "reach_m": number(verdict.reach_m),
-        "fold_m": number(verdict.fold_m), "chosen_m": number(verdict.chosen_m),
+        "status": "unstable" if not stable else None if outcome is None else outcome.status,
+        "problem": "every drop went unstable" if not stable else None if outcome is None
+        else _problem(outcome),
         "pinched_uv": [] if pinched is None else np.round(pinched.uv, 9).reshape(-1).tolist(),
         "pinched_pad": [] if pinched is None else pinched.pad.astype(int).tolist(),
         "between_vertices": [] if outcome is None else np.asarray(outcome.between).tolist(),
         "drop_tries": drop_tries,
         "simulated_s": 0.0 if outcome is None else float(outcome.simulated_s),
     }
+
+
+# what a lifted cloth's status may be: held between the pads after the 30 cm lift, hanging or
+# bunched up round the fingers (a crumpled cloth does not always unfold as it hangs)
+HELD_STATUSES = ("lifted", "tangled")
+
+
+def verdict_of_row(row: dict, config: EvalGraspConfig, rules: JudgeRules = JudgeRules(),
+                   vertex_uv: np.ndarray | None = None) -> Verdict:
+    """The judge's verdict from an attempts/1 row's facts alone: an evaluation can be judged
+    again (other rules, a fixed judge) without simulating anything."""
+    if vertex_uv is None:
+        from sim_robot.cloth import ClothConfig
+
+        vertex_uv = ClothConfig(side_m=config.cloth_size_m, vertices=config.vertices).vertex_uv()
+    status = row["status"] or ""
+    uv = np.reshape(row["pinched_uv"], (-1, 2))
+    pad = np.asarray(row["pinched_pad"], int)
+    chosen = row["chosen_uv"]
+    off = row["chosen_off_cloth_m"]
+    return judge(found=row["found"], reachable=status not in ("unreachable", "blocked"),
+                 stable=status != "unstable", lifted=status in HELD_STATUSES, task=row["task"],
+                 side_m=config.cloth_size_m, pinched_pos=uv[pad == 0], pinched_neg=uv[pad == 1],
+                 chosen_uv=None if chosen is None else np.asarray(chosen),
+                 chosen_off_cloth_m=math.inf if off is None else off,
+                 between_uv=vertex_uv[np.asarray(row["between_vertices"], np.intp)],
+                 rules=rules, status=status, problem=row.get("problem"))
+
+
+def verdict_fields(verdict: Verdict) -> dict:
+    def number(value: float) -> float | None:
+        return None if value is None or not math.isfinite(value) else float(value)
+
+    return {"success": verdict.success, "cause": verdict.cause, "detail": verdict.detail,
+            "layers": verdict.layers, "reach_m": number(verdict.reach_m),
+            "fold_m": number(verdict.fold_m), "chosen_m": number(verdict.chosen_m)}
 
 
 def check_segmenter(config: EvalGraspConfig) -> Segmentation:

@@ -1,7 +1,8 @@
 """Was a grasp a success, and if not, why — judged from the simulator's state.
 
 The paper's rules (docs/grasp_evaluation.md): a grasp succeeds when the cloth is lifted 30 cm
-with the gripper and the gripper holds what the task asks for — for edges the cloth's border
+with the gripper (held between the pads after the lift, hanging from them or bunched up round
+them: a crumpled cloth does not always unfold as it hangs) and the gripper holds what the task asks for — for edges the cloth's border
 (the pinch reaches within 2 cm of it), in one layer or folded over by at most 2 cm; for
 corners a corner (within 5 cm), folded by at most 5 cm. More than that folded between the
 fingers, or two separate layers, is a failure.

@@ -93,8 +93,8 @@ def results_chart(rows: list[dict], task: str) -> np.ndarray:
     results = summarize(rows)
     bar, gap, left, top, height = 90, 30, 60, 50, 300
     width = left + len(results) * (bar + gap) + gap
-    image = np.full((top + height + 90, max(width, 400), 3), 255, np.uint8)
-    cv2.putText(image, f"grasp success ({task}): simulation (blue) vs paper (black tick)",
+    image = np.full((top + height + 90, max(width, 420), 3), 255, np.uint8)
+    cv2.putText(image, f"{task}: simulated (bars) vs paper (ticks)",
                 (10, 25), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
     base = top + height
     for fraction in (0.0, 0.25, 0.5, 0.75, 1.0):

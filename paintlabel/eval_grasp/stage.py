@@ -133,6 +133,33 @@ def eval_grasp(config: EvalGraspConfig) -> EvalSummary:
                        time.perf_counter() - started, summary_line(rows))
 
 
+def rejudge(out: Path) -> list[dict]:
+    """Judge a finished or interrupted evaluation again from its rows' facts (after a change
+    of the judge, with nothing simulated): rewrites its parts, attempts.parquet and results."""
+    from paintlabel.config import from_table
+    from paintlabel.eval_grasp.attempt import verdict_fields, verdict_of_row
+
+    out = Path(out)
+    manifest = json.loads((out / MANIFEST).read_text())
+    config = from_table(EvalGraspConfig, manifest["settings"], out / MANIFEST)
+    metadata = {"paintlabel": __version__, "segmenter": manifest["segmenter"],
+                "settings": manifest["settings"]}
+    units = []
+    for part in sorted((out / PARTS).glob("*.parquet")):
+        rows = pq.read_table(part).to_pylist()
+        for row in rows:
+            row.setdefault("problem", None)
+            row.update(verdict_fields(verdict_of_row(row, config)))
+        unit = Unit(rows[0]["trial"], rows[0]["attempt"])
+        _write_part(out / PARTS, unit, rows, metadata)
+        units.append(unit)
+    rows = _merge(out, sorted(units), metadata)
+    atomic_write_bytes(out / RESULTS_MD, results_markdown(rows, config.task, manifest["segmenter"],
+                                                          config.pinch).encode())
+    atomic_write_bytes(out / RESULTS_PNG, encode_png(results_chart(rows, config.task)))
+    return rows
+
+
 def _postfix(rows: list[dict]) -> str:
     return " ".join(f"{row['method']}:{'ok' if row['success'] else row['cause']}"
                     for row in rows)[:60]

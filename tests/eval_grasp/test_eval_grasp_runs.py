@@ -50,7 +50,7 @@ def test_the_output_is_an_attempts_table_with_its_results(reference):
             assert len(row["pre_slide"]) == 16 and len(row["grasp_point"]) == 3
             assert row["status"] is not None
         if row["success"]:
-            assert row["status"] == "lifted" and row["layers"] >= 1
+            assert row["status"] in ("lifted", "tangled") and row["layers"] >= 1
             assert len(row["pinched_uv"]) == 2 * len(row["pinched_pad"]) > 0
     md = (reference / "results.md").read_text()
     assert "| Ours |" in md and "0.70 ± 0.20" in md and "## Failure causes" in md
