@@ -43,6 +43,7 @@ def _register() -> None:
         extract_cmd,
         grasp_cmd,
         label_cmd,
+        run_cmd,
         simulate_cmd,
         train_cmd,
     )
@@ -53,6 +54,7 @@ def _register() -> None:
     grasp_cmd.register(app)
     train_cmd.register(app)
     eval_grasp_cmd.register(app)
+    run_cmd.register(app)
 
 
 _register()
