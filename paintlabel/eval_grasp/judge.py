@@ -2,9 +2,10 @@
 
 The paper's rules (docs/grasp_evaluation.md): a grasp succeeds when the cloth is lifted 30 cm
 with the gripper (held between the pads after the lift, hanging from them or bunched up round
-them: a crumpled cloth does not always unfold as it hangs) and the gripper holds what the task asks for — for edges the cloth's border
-(the pinch reaches within 2 cm of it), in one layer or folded over by at most 2 cm; for
-corners a corner (within 5 cm), folded by at most 5 cm. More than that folded between the
+them: a crumpled cloth does not always unfold as it hangs) and the gripper holds what the
+task asks for — for edges the cloth's border (the pinch reaches within 2 cm of it), in one
+layer or folded over by at most 2 cm; for corners a corner (within 5 cm), folded by at most
+5 cm. More than that folded between the
 fingers, or two separate layers, is a failure.
 
 Everything is measured on the flat cloth (UV, metres from a corner), where "the border" and
