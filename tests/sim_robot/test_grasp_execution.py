@@ -48,6 +48,13 @@ def test_edge_grasp_on_a_flat_cloth_lifts_it_by_its_border(world):
     assert len(uv) > 0 and edge_pinch(scene, outcome.between)
     assert uv[:, 0].max() >= scene.config.cloth.side_m - spacing - 1e-9
     assert np.abs(uv[:, 1] - (half + 0.03)).min() < spacing
+    # where the pads touch it, in UV (pinch.pinched_points, finer than the grid): both pads,
+    # the same layer (the pads' points close together), near the +x border and the grasp
+    for points in (outcome.pinched_points, outcome.closed_points):
+        assert points is not None and set(points.pad.tolist()) == {0, 1}
+        assert np.all(scene.config.cloth.side_m - points.uv[:, 0] < 0.07)
+        assert np.all(np.abs(points.uv[:, 1] - (half + 0.03)) < 0.04)
+        assert np.all(np.abs(points.local[:, 1]) < 0.02)  # on the 2 cm wide pads
     # the rest of the cloth hangs from it (from an edge it can reach down 32 cm: the table)
     heights = scene.positions()[:, 2]
     assert heights.max() > 0.25 and np.median(heights) > 0.1
