@@ -59,6 +59,29 @@ def _train(config) -> str:
     return train(config).line()
 
 
+def train_under_torchrun(config, processes: int) -> str:
+    """``torchrun --nproc-per-node N -m paintlabel train --config SETTINGS.json``: the stage
+    in N processes (DistributedDataParallel; paintlabel/train/distributed.py)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from paintlabel.config import to_table
+
+    with tempfile.TemporaryDirectory(prefix="paintlabel-train-") as tmp:
+        settings = Path(tmp) / "train.json"
+        settings.write_text(json.dumps(to_table(config)))
+        command = [sys.executable, "-m", "torch.distributed.run", "--standalone",
+                   f"--nproc-per-node={processes}", "-m", "paintlabel", "train", "--config",
+                   str(settings)]
+        result = subprocess.run(command, stdout=subprocess.PIPE, text=True)
+    if result.returncode != 0:
+        raise PaintlabelError(f"train under torchrun ({processes} processes) failed with exit "
+                              f"code {result.returncode}")
+    lines = [line for line in result.stdout.splitlines() if line.strip()]
+    return f"{lines[-1] if lines else 'trained'} ({processes} processes under torchrun)"
+
+
 def _train_base(table: dict):
     from paintlabel.train import preset_config
 

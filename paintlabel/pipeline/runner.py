@@ -21,7 +21,7 @@ from paintlabel import __version__
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_write_bytes
 from paintlabel.pipeline.digest import DigestCache
-from paintlabel.pipeline.kinds import for_rerun, settings_of
+from paintlabel.pipeline.kinds import for_rerun, settings_of, train_under_torchrun
 from paintlabel.pipeline.spec import Pipeline, Stage
 
 LOCK = "pipeline.lock.json"
@@ -128,7 +128,11 @@ def run_pipeline(pipeline: Pipeline, *, until: str | None = None, force: tuple[s
         else:
             echo(f"{prefix}: running ({reason})")
             stage_started = time.perf_counter()
-            line = stage.kind.run(for_rerun(stage.kind, stage.config, _can_resume(stage)))
+            config = for_rerun(stage.kind, stage.config, _can_resume(stage))
+            if stage.torchrun > 1:
+                line = train_under_torchrun(config, stage.torchrun)
+            else:
+                line = stage.kind.run(config)
             lock.stages[stage.name] = {"fingerprint": fingerprint(stage, lock.cache),
                                        "output": str(stage.output),
                                        "output_digest": lock.cache.path(stage.output),

@@ -47,6 +47,7 @@ class Stage:
     inputs: list[tuple[str, Path]]  # (field, path) of every input path
     output: Path
     upstream: list[str] = field(default_factory=list)
+    torchrun: int = 1  # train: processes under torchrun (the table's ``torchrun = N``)
 
 
 @dataclass
@@ -120,6 +121,10 @@ class _Resolver:
         self.visiting.append(name)
         kind = self.kinds[name]
         table = {k: v for k, v in self.tables[name].items() if k != "kind"}
+        torchrun = table.pop("torchrun", 1) if kind.name == "train" else 1
+        if not isinstance(torchrun, int) or isinstance(torchrun, bool) or torchrun < 1:
+            raise PaintlabelError(f"key '{name}.torchrun': must be a whole number of "
+                                  f"processes, at least 1 (got {torchrun!r})", self.path)
         upstream: list[str] = []
         for key in kind.inputs:
             if key in table:
@@ -135,7 +140,8 @@ class _Resolver:
             config = dataclasses.replace(config, **{kind.output: default_output(
                 kind.name, name, self.workspace, config)})
         inputs = [(key, p) for key in kind.inputs for p in paths_of(getattr(config, key))]
-        stage = Stage(name, kind, config, inputs, Path(getattr(config, kind.output)), upstream)
+        stage = Stage(name, kind, config, inputs, Path(getattr(config, kind.output)), upstream,
+                      torchrun)
         self.visiting.pop()
         self.done[name] = stage
         return stage

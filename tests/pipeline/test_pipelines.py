@@ -128,12 +128,13 @@ def test_the_paper_pipeline_with_tiny_settings(tmp_path):
     tiny = ["simulate.seconds=2", "simulate.keep='all'", "label.split.block_seconds=0.2",
             "label.split.guard_seconds=0.0", "train.epochs=1",
             "train.network.base_channels=4", "train.network.depth=2", "train.max_batches=1",
-            "train.loader_workers=0", "train.rrd_captures=0"]
+            "train.loader_workers=0", "train.rrd_captures=0", "train.torchrun=2"]
     for stage in ("eval-edges", "eval-corners", "eval-edges-oracle", "eval-corners-oracle"):
         tiny += [f"{stage}.{item}" for item in (*TINY_EVAL, "methods='ours'")]
     result = run("paper.toml", tmp_path, *sets(tiny))
     assert result.returncode == 0, result.stderr
     assert "pipeline: 8 stage(s) ran" in result.stdout
+    assert "(2 processes under torchrun)" in result.stdout
     run_folder = tmp_path / "datasets/paper/runs/cpu"
     manifest = json.loads((tmp_path / "datasets/paper/eval/eval-edges/eval.json").read_text())
     assert manifest["settings"]["segmenter"] == str(Path("datasets/paper/runs/cpu"))
