@@ -50,9 +50,9 @@ def test_the_demo_runs_every_stage_and_ends_with_the_eval_tables(demo):
         assert f"[{number}/5] {stage}: ran in" in out
     assert "# Grasp evaluation: edges" in out and "| Ours |" in out and "| Canny-Depth |" in out
     assert "pipeline: 5 stage(s) ran, 0 up to date" in out
-    assert (cwd / "datasets/demo/labels/dataset_info.json").is_file() or any(
-        (cwd / "datasets/demo/labels").iterdir())
-    assert (cwd / "datasets/demo/eval/eval-oracle/attempts.parquet").is_file()
+    assert (cwd / "datasets/sim/labels/dataset_info.json").is_file() or any(
+        (cwd / "datasets/sim/labels").iterdir())
+    assert (cwd / "datasets/sim/eval/eval-oracle/attempts.parquet").is_file()
 
 
 def test_a_second_run_is_up_to_date_in_seconds(demo):
@@ -67,7 +67,7 @@ def test_a_second_run_is_up_to_date_in_seconds(demo):
 
 def test_a_label_setting_reruns_label_and_not_what_came_before(demo):
     cwd, _ = demo
-    before = lock(cwd, "datasets/demo")
+    before = lock(cwd, "datasets/sim")
     dry = run("demo.toml", cwd, *sets([*TINY_DEMO, "label.split.seed=11"]), "--dry-run")
     assert "[3/5] label: would run (settings changed: split)" in dry.stdout
     assert "[1/5] simulate: up to date" in dry.stdout
@@ -76,7 +76,7 @@ def test_a_label_setting_reruns_label_and_not_what_came_before(demo):
     assert "[1/5] simulate: up to date" in result.stdout
     assert "[2/5] extract: up to date" in result.stdout
     assert "[3/5] label: running (settings changed: split)" in result.stdout
-    after = lock(cwd, "datasets/demo")
+    after = lock(cwd, "datasets/sim")
     assert after["simulate"] == before["simulate"] and after["extract"] == before["extract"]
     assert after["label"]["output_digest"] != before["label"]["output_digest"]
     # workers only say how a stage runs: changing them re-runs nothing
@@ -86,7 +86,7 @@ def test_a_label_setting_reruns_label_and_not_what_came_before(demo):
 
 def test_killed_mid_stage_then_run_again_gives_the_uninterrupted_outputs(demo, tmp_path):
     cwd, _ = demo
-    reference = lock(cwd, "datasets/demo")
+    reference = lock(cwd, "datasets/sim")
     command = [sys.executable, "-m", "paintlabel", "run", str(PIPELINES / "demo.toml"),
                *sets(TINY_DEMO), "--until", "label"]
     process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, text=True,
@@ -98,12 +98,12 @@ def test_killed_mid_stage_then_run_again_gives_the_uninterrupted_outputs(demo, t
             break
     os.killpg(process.pid, signal.SIGKILL)  # the runner and the stage's worker processes
     process.wait()
-    assert not (tmp_path / "datasets/demo/pipeline.lock.json").exists()
+    assert not (tmp_path / "datasets/sim/pipeline.lock.json").exists()
     result = run("demo.toml", tmp_path, *sets(TINY_DEMO), "--until", "label")
     assert result.returncode == 0, result.stderr
     assert "[1/3] simulate: running (never ran)" in result.stdout
     assert "[3/3] label: ran in" in result.stdout
-    after = lock(tmp_path, "datasets/demo")
+    after = lock(tmp_path, "datasets/sim")
     for stage in ("simulate", "extract", "label"):  # byte-identical to the uninterrupted run
         assert after[stage]["output_digest"] == reference[stage]["output_digest"], stage
 
@@ -116,7 +116,7 @@ def test_a_failing_stage_keeps_the_stages_before_it_and_the_next_run_resumes(tmp
     errors = [line for line in bad.stderr.splitlines() if "error:" in line]
     assert len(errors) == 1 and errors[0].startswith("paintlabel: error:")
     assert "nosuch" in errors[0] and bad.stderr.rstrip().endswith(errors[0])
-    assert set(lock(tmp_path, "datasets/demo")) == {"simulate", "extract"}
+    assert set(lock(tmp_path, "datasets/sim")) == {"simulate", "extract"}
     good = run("demo.toml", tmp_path, *sets(TINY_DEMO), "--until", "label")
     assert good.returncode == 0, good.stderr
     assert "[1/3] simulate: up to date" in good.stdout
@@ -131,15 +131,21 @@ def test_the_paper_pipeline_with_tiny_settings(tmp_path):
             "train.loader_workers=0", "train.rrd_captures=0", "train.torchrun=2"]
     for stage in ("eval-edges", "eval-corners", "eval-edges-oracle", "eval-corners-oracle"):
         tiny += [f"{stage}.{item}" for item in (*TINY_EVAL, "methods='ours'")]
-    result = run("paper.toml", tmp_path, *sets(tiny))
+    # up to the first grasp table (the other three are the same stage with other settings:
+    # their plan is checked by the dry run)
+    result = run("paper.toml", tmp_path, *sets(tiny), "--until", "eval-edges")
     assert result.returncode == 0, result.stderr
-    assert "pipeline: 8 stage(s) ran" in result.stdout
+    assert "pipeline: 5 stage(s) ran" in result.stdout
     assert "(2 processes under torchrun)" in result.stdout
     run_folder = tmp_path / "datasets/paper/runs/cpu"
     manifest = json.loads((tmp_path / "datasets/paper/eval/eval-edges/eval.json").read_text())
     assert manifest["settings"]["segmenter"] == str(Path("datasets/paper/runs/cpu"))
     assert run_folder.is_dir()
-    assert "# Grasp evaluation: corners" in result.stdout
+    assert "# Grasp evaluation: edges" in result.stdout
+    plan = run("paper.toml", tmp_path, *sets(tiny), "--dry-run")
+    assert plan.stdout.count(": up to date") == 5
+    for stage in ("eval-corners", "eval-edges-oracle", "eval-corners-oracle"):
+        assert f"{stage}: would run (never ran)" in plan.stdout
 
 
 def test_the_real_pipeline_on_a_recording_given_on_the_command_line(make_recording, tmp_path):
