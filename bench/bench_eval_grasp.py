@@ -68,8 +68,15 @@ def summary(args) -> None:
             rates = [np.mean([row["success"] for row in mine if row["trial"] == t])
                      for t in trials]
             causes = Counter(row["cause"] for row in mine if row["cause"])
+            # how often the chosen point was on the real border / a corner (in UV): the
+            # detection's precision, apart from what the arm then made of it
+            band = 0.02 if mine[0]["task"] == "edges" else 0.05
+            found = [row for row in mine if row["found"]]
+            on = sum(row["chosen_m"] is not None and row["chosen_m"] <= band for row in found)
+            off = sum(row["chosen_m"] is None for row in found)  # on the table beside it
             print(f"  {method:28s} {np.mean(rates):.2f} ± {np.std(rates):.2f} "
-                  f"({sum(r['success'] for r in mine)}/{len(mine)})  {dict(causes)}")
+                  f"({sum(r['success'] for r in mine)}/{len(mine)}); chosen point on the "
+                  f"feature {on}/{len(found)} (off the cloth {off}); {dict(causes)}")
 
 
 def rejudge(args) -> None:
