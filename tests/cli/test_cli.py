@@ -8,9 +8,9 @@ def test_help_lists_only_implemented_commands():
     # commands of later issues do not exist yet: no placeholders
     commands = {line.split()[1] for line in result.stdout.splitlines()
                 if line.startswith("│ ") and len(line.split()) > 2}
-    assert {"extract", "simulate", "label", "grasp", "train", "predict", "export"} <= commands
-    for later in ("eval-grasp", "view", "run"):
-        assert later not in commands
+    assert {"extract", "simulate", "label", "grasp", "train", "predict", "export",
+            "eval-grasp", "run"} <= commands
+    assert "view" not in commands
 
 
 def test_version():
