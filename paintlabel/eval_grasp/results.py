@@ -114,12 +114,13 @@ def results_chart(rows: list[dict], task: str) -> np.ndarray:
         if paper is not None:
             y = int(base - paper[0] * height)
             cv2.line(image, (x - 4, y), (x + bar + 4, y), (0, 0, 0), 3)
-        cv2.putText(image, f"{mean:.2f}", (x + 25, int(base - mean * height) - 6),
+        cv2.putText(image, f"{mean:.2f}", (x + 4, int(base - mean * height) - 6),
                     cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
-        for line, text in enumerate(METHODS[r.method].paper_name.split("-", 1)):
-            cv2.putText(image, text + ("-" if line == 0 and "-" in METHODS[r.method].paper_name
-                                       else ""), (x, base + 20 + 16 * line),
-                        cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+        words = METHODS[r.method].paper_name.split("-")
+        for line, text in enumerate(words):  # one line per word: the names are long
+            cv2.putText(image, text + ("-" if line < len(words) - 1 else ""),
+                        (x, base + 20 + 16 * line), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0),
+                        1, cv2.LINE_AA)
     return image
 
 
