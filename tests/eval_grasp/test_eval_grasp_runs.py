@@ -86,6 +86,7 @@ def test_killed_then_resumed_with_another_worker_count_equals_the_uninterrupted_
     assert again.returncode == 2 and "seed" in again.stderr
 
 
+@pytest.mark.slow  # a local Ray's start and its actors' worlds: about 40 s
 def test_ray_gives_the_rows_of_the_local_run_and_logs_each_attempt(reference, tmp_path):
     pytest.importorskip("ray")
     chunk = pytest.importorskip("rerun.chunk")

@@ -39,11 +39,11 @@ def demo(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("demo")
     result = run("demo.toml", cwd, *sets(TINY_DEMO))
     assert result.returncode == 0, result.stderr
-    return cwd, result.stdout
+    return cwd, result.stdout, lock(cwd, "datasets/sim")  # the lock of this first run
 
 
 def test_the_demo_runs_every_stage_and_ends_with_the_eval_tables(demo):
-    cwd, out = demo
+    cwd, out, _ = demo
     for number, stage in enumerate(("simulate", "extract", "label", "eval-shipped",
                                     "eval-oracle"), 1):
         assert f"[{number}/5] {stage}: running (never ran)" in out
@@ -56,7 +56,7 @@ def test_the_demo_runs_every_stage_and_ends_with_the_eval_tables(demo):
 
 
 def test_a_second_run_is_up_to_date_in_seconds(demo):
-    cwd, _ = demo
+    cwd, _, _ = demo
     started = time.monotonic()
     result = run("demo.toml", cwd, *sets(TINY_DEMO))
     assert result.returncode == 0, result.stderr
@@ -66,7 +66,7 @@ def test_a_second_run_is_up_to_date_in_seconds(demo):
 
 
 def test_a_label_setting_reruns_label_and_not_what_came_before(demo):
-    cwd, _ = demo
+    cwd, _, _ = demo
     before = lock(cwd, "datasets/sim")
     dry = run("demo.toml", cwd, *sets([*TINY_DEMO, "label.split.seed=11"]), "--dry-run")
     assert "[3/5] label: would run (settings changed: split)" in dry.stdout
@@ -85,8 +85,7 @@ def test_a_label_setting_reruns_label_and_not_what_came_before(demo):
 
 
 def test_killed_mid_stage_then_run_again_gives_the_uninterrupted_outputs(demo, tmp_path):
-    cwd, _ = demo
-    reference = lock(cwd, "datasets/sim")
+    _, _, reference = demo  # the first, uninterrupted run (a later test changes its label)
     command = [sys.executable, "-m", "paintlabel", "run", str(PIPELINES / "demo.toml"),
                *sets(TINY_DEMO), "--until", "label"]
     process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE, text=True,
@@ -123,6 +122,7 @@ def test_a_failing_stage_keeps_the_stages_before_it_and_the_next_run_resumes(tmp
     assert "[3/3] label: running (never ran)" in good.stdout
 
 
+@pytest.mark.slow  # about a minute: training under torchrun and a grasp table
 def test_the_paper_pipeline_with_tiny_settings(tmp_path):
     # blocks of 0.2 s without guards: 10 captures still give all three splits
     tiny = ["simulate.seconds=2", "simulate.keep='all'", "label.split.block_seconds=0.2",
@@ -148,6 +148,7 @@ def test_the_paper_pipeline_with_tiny_settings(tmp_path):
         assert f"{stage}: would run (never ran)" in plan.stdout
 
 
+@pytest.mark.slow  # half a minute: extract, label twice, train, predict
 def test_the_real_pipeline_on_a_recording_given_on_the_command_line(make_recording, tmp_path):
     pytest.importorskip("torch")
     recording = make_recording("cloth", captures=24, depth_mode="NFOV_UNBINNED")
