@@ -125,10 +125,7 @@ def eval_grasp(config: EvalGraspConfig) -> EvalSummary:
     finally:
         progress.close()
     rows = _merge(out, units, metadata)
-    segmenter = segmentation.name
-    atomic_write_bytes(out / RESULTS_MD, results_markdown(rows, config.task, segmenter,
-                                                          config.pinch).encode())
-    atomic_write_bytes(out / RESULTS_PNG, encode_png(results_chart(rows, config.task)))
+    _write_results(out, rows, config, segmentation.name)
     return EvalSummary(out, len(rows), len(units) - len(todo), len(todo),
                        time.perf_counter() - started, summary_line(rows))
 
@@ -154,10 +151,14 @@ def rejudge(out: Path) -> list[dict]:
         _write_part(out / PARTS, unit, rows, metadata)
         units.append(unit)
     rows = _merge(out, sorted(units), metadata)
-    atomic_write_bytes(out / RESULTS_MD, results_markdown(rows, config.task, manifest["segmenter"],
+    _write_results(out, rows, config, manifest["segmenter"])
+    return rows
+
+
+def _write_results(out: Path, rows: list[dict], config: EvalGraspConfig, segmenter: str) -> None:
+    atomic_write_bytes(out / RESULTS_MD, results_markdown(rows, config.task, segmenter,
                                                           config.pinch).encode())
     atomic_write_bytes(out / RESULTS_PNG, encode_png(results_chart(rows, config.task)))
-    return rows
 
 
 def _postfix(rows: list[dict]) -> str:
