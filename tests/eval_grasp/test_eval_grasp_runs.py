@@ -65,8 +65,9 @@ def test_the_output_is_an_attempts_table_with_its_results(reference):
 def test_killed_then_resumed_with_another_worker_count_equals_the_uninterrupted_run(
         reference, tmp_path):
     out = tmp_path / "killed"
+    # one worker: the two cloths run one after the other, so the kill lands in the second
     process = subprocess.Popen([sys.executable, "-m", "paintlabel", "eval-grasp", *TINY,
-                                "--out", str(out), "--workers", "2"],
+                                "--out", str(out)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                start_new_session=True)
     deadline = time.monotonic() + 600
@@ -77,7 +78,7 @@ def test_killed_then_resumed_with_another_worker_count_equals_the_uninterrupted_
     process.wait()
     assert len(list((out / "parts").glob("*.parquet"))) == 1
     assert not (out / "attempts.parquet").exists()
-    result = run_cli("eval-grasp", *TINY, "--out", out, "--resume")
+    result = run_cli("eval-grasp", *TINY, "--out", out, "--resume", "--workers", "2")
     assert result.returncode == 0, result.stderr
     assert "(1 resumed)" in result.stdout
     assert rows(out) == rows(reference)
