@@ -145,7 +145,9 @@ def paths_of(value) -> list[Path]:
         return []
     if isinstance(value, (list, tuple)):
         return [Path(v) for v in value]
-    if isinstance(value, str) and value in ("shipped", "oracle"):
+    from paintlabel.eval_grasp.config import ORACLE, SHIPPED
+
+    if isinstance(value, str) and value in (ORACLE, SHIPPED):
         return []
     return [Path(value)]
 
