@@ -261,9 +261,12 @@ def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
         ok = ok and driver.follow(_timed(qs, settings.lift_m, settings.lift_speed_m_s,
                                          settings.speed_fraction), qs)
         driver.phase = "hold"
-        ok = ok and driver.step(int(settings.hold_s / scene.model.opt.timestep))
+        hold = int(settings.hold_s / scene.model.opt.timestep)
+        window = min(_window_steps(scene.model.opt.timestep), hold)
+        ok = ok and driver.step(hold - window)
+        held = _sampled_points(driver, window) if ok else None
         driver.snapshot("lifted")
-        return _finish(outcome, driver, scene, arm, settings)
+        return _finish(outcome, driver, scene, arm, settings, held)
     finally:
         saved.restore()
         driver.close()
@@ -320,13 +323,38 @@ def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
         scene.model.actuator_forcerange[arm.gripper_actuator] = (-settings.hold_force_n,
                                                                  settings.hold_force_n)
         data.ctrl[arm.gripper_actuator] = -0.004
-    ok = driver.step(int(0.3 / dt))
-    touching, _ = pad_contacts(scene, arm)
-    outcome.closed_points = pinched_points(scene, arm)
-    outcome.pads_touched = (bool(touching[0]), bool(touching[1]))
+    window = _window_steps(dt)
+    ok = driver.step(int(0.3 / dt) - window)
+    outcome.closed_points = _sampled_points(driver, window)
+    ok = ok and driver.problem is None
+    outcome.pads_touched = tuple(bool((outcome.closed_points.pad == side).any())
+                                 for side in (0, 1))
     # pads closer than the cloth is thick met through it: whatever they touch is not pinched
     outcome.pinched = all(outcome.pads_touched) and _apart(scene, arm, settings)
     return ok
+
+
+# what the pads touch is sampled over the last 0.1 s of the settle after the close and of the
+# hold after the lift, every step: a contact that flickers on and off between steps (a vertex
+# resting on a pad at the contact's threshold) is still seen, so the verdict does not hang on
+# which side of the threshold the final step's last bits fall
+CONTACT_WINDOW_S = 0.1
+
+
+def _window_steps(dt: float) -> int:
+    return max(int(round(CONTACT_WINDOW_S / dt)), 1)
+
+
+def _sampled_points(driver: _Driver, steps: int) -> PinchedPoints:
+    """Step ``steps`` times (0: the present only) and return every point the pads' inner
+    faces touched at the end of any of them, each once."""
+    scene, arm = driver.scene, driver.arm
+    samples = [pinched_points(scene, arm)]
+    for _ in range(steps):
+        if not driver.step():
+            break
+        samples.append(pinched_points(scene, arm))
+    return PinchedPoints.union(samples)
 
 
 def _apart(scene: ClothScene, arm: Sawyer, settings: ExecutionSettings) -> bool:
@@ -336,7 +364,7 @@ def _apart(scene: ClothScene, arm: Sawyer, settings: ExecutionSettings) -> bool:
 
 
 def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawyer,
-            settings: ExecutionSettings) -> GraspOutcome:
+            settings: ExecutionSettings, held: PinchedPoints | None = None) -> GraspOutcome:
     outcome.instability = driver.problem
     outcome.images = dict(driver.images)
     outcome.simulated_s = driver.time_s
@@ -346,7 +374,7 @@ def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawy
         outcome.status = "blocked" if driver.problem.startswith("arm blocked") else "unstable"
         return outcome
     touching, _ = pad_contacts(scene, arm)
-    outcome.pinched_points = pinched_points(scene, arm)
+    outcome.pinched_points = held if held is not None else pinched_points(scene, arm)
     # between the pads: vertices in the slab, and those of elements pressed by both pads
     # (a pressed element's vertices can lie outside the 2 cm pads on the 2.5 cm grid)
     outcome.between = np.union1d(between_pads(scene, arm),
@@ -355,7 +383,7 @@ def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawy
     outcome.off_table = bool(outcome.lowest_z_m > 0.006 + scene.config.cloth.radius_m)
     # held: cloth between the pads, closed onto it, and either attached or pressed by both
     # (off the table is reported apart: from an edge a 30 cm cloth hangs up to 32 cm)
-    touched = len(outcome.attached) > 0 or (touching[0] and touching[1])
+    touched = len(outcome.attached) > 0 or {0, 1} <= set(outcome.pinched_points.pad.tolist())
     # a cloth held from a point hangs well below it; one bunched up around the fingers does not
     hanging = arm.grasp_pose(scene.data)[0][2] - outcome.lowest_z_m > 0.4 * \
         scene.config.cloth.side_m

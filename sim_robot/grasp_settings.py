@@ -47,7 +47,10 @@ class SlideGrasp:
 class ExecutionSettings:
     mode: str = "friction"  # or "attached" (see ATTACHED)
     approach_height_m: float = 0.10  # above the pre-slide pose, before descending
-    tip_clearance_m: float = 0.001  # lower fingertip's lowest corner above the table top
+    # the lower fingertip's lowest point (its nose's bottom face) above the table top: well
+    # below the centres of the cloth's vertices (a radius, 1 mm, up), so the cloth's edge meets
+    # the nose's ramp, never its leading edge head-on (sim_robot/robots/sawyer/README.md)
+    tip_clearance_m: float = 0.0003
     table_z_m: float = 0.0
     speed_fraction: float = 0.5  # of the URDF joint speed limits, for free moves
     descend_speed_m_s: float = 0.05

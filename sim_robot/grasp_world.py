@@ -69,7 +69,7 @@ class GraspWorld:
             rng = np.random.default_rng([*np.atleast_1d(seed).tolist(), attempt])
             reach = (self.config.workspace_m - self.config.cloth.side_m) / 2
             scene.place_flat(rng.uniform(-reach, reach, 2) * 0.5,
-                             float(rng.uniform(0.0, np.pi / 2)))
+                             float(rng.uniform(0.0, np.pi / 2)), perturb=False)
             self.arm.set_arm_q(scene.data, PARK_Q)
             self.arm.command_gripper(scene.data, 0.04)
             episode = EpisodePlanner(scene, rng).plan("drop")

@@ -55,6 +55,20 @@ class PinchedPoints:
         keep = self.pad == pad
         return PinchedPoints(self.pad[keep], self.uv[keep], self.local[keep])
 
+    @classmethod
+    def union(cls, samples: list[PinchedPoints], resolution_m: float = 0.001) -> PinchedPoints:
+        """The places of the cloth each pad touched in any of ``samples`` (touches sampled
+        over a time window): one point per pad and ``resolution_m`` cell of UV, the first
+        seen. So a place counts once however long it was touched, and the judge's median
+        over the points does not weigh a lasting contact above a brief one."""
+        pad = np.concatenate([sample.pad for sample in samples])
+        uv = np.concatenate([sample.uv for sample in samples])
+        local = np.concatenate([sample.local for sample in samples])
+        cells = np.floor(uv / resolution_m).astype(np.int64)
+        _, first = np.unique(np.column_stack([pad, cells]), axis=0, return_index=True)
+        keep = np.sort(first)
+        return cls(pad[keep], uv[keep], local[keep])
+
 
 def pinched_points(scene: ClothScene, arm: Sawyer) -> PinchedPoints:
     """Where on the cloth the pads' inner faces touch it now (see :class:`PinchedPoints`)."""

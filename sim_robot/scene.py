@@ -9,7 +9,9 @@ and notices when it goes unstable. Rendering lives in ``render.py`` and works fr
 
 from __future__ import annotations
 
+import os
 import tempfile
+import zlib
 from pathlib import Path
 
 import cv2
@@ -20,7 +22,13 @@ from sim_robot.camera import COLOR_SIZE
 from sim_robot.config import SceneConfig
 from sim_robot.paint import Paint, label_texture, paint_classes, paint_texture
 
-__all__ = ["ClothScene", "SceneConfig", "scene_xml"]
+__all__ = ["PERTURB_ENV", "ClothScene", "SceneConfig", "perturb_cloth", "scene_xml"]
+
+# The robustness check (tests, .ci/run): with this set to a length in metres (e.g. 1e-9), every
+# cloth state a scene starts from (placed flat, or restored) gets seeded noise of that size on
+# its vertices: a stand-in for another CPU's last bits, so an assertion that hangs on one
+# marginal physical outcome fails where it is written, not on the next machine.
+PERTURB_ENV = "PAINTLABEL_SIM_PERTURB_M"
 
 TABLE_GROUP = 1  # hidden in the ground-truth render
 ROBOT_GROUP = 2  # the arm, its gripper and pedestal (robots/sawyer): hidden there too
@@ -96,6 +104,7 @@ class ClothScene:
         self.material_ids = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, name)
                              for name in ("cloth", "label")}
         self.base_light = model.light_diffuse.copy()
+        self._perturb_m = float(os.environ.get(PERTURB_ENV) or 0.0)
         mujoco.mj_forward(model, self.data)
         self._warnings = self._warning_count()
 
@@ -114,8 +123,10 @@ class ClothScene:
         self.data.qpos[self._qpos_index] = positions - self._rest
         self.data.qvel[self._qvel_index] = 0.0 if velocities is None else velocities
 
-    def place_flat(self, center_xy: np.ndarray, angle_rad: float) -> None:
-        """The cloth flat on the table, centred at ``center_xy``, rotated by ``angle_rad``."""
+    def place_flat(self, center_xy: np.ndarray, angle_rad: float, perturb: bool = True) -> None:
+        """The cloth flat on the table, centred at ``center_xy``, rotated by ``angle_rad``.
+        ``perturb=False``: never perturbed under ``PERTURB_ENV`` (the start of a seeded drop,
+        which agrees across CPUs as measured in docs/reproducibility.md)."""
         side = self.config.cloth.side_m
         local = self.vertex_uv - side / 2
         c, s = np.cos(angle_rad), np.sin(angle_rad)
@@ -124,7 +135,7 @@ class ClothScene:
         mujoco.mj_resetData(self.model, self.data)
         self.set_positions(np.hstack([xy, height]))
         mujoco.mj_forward(self.model, self.data)
-        self._warnings = self._warning_count()
+        self.accept_state(perturb)
 
     def pin(self, vertices: np.ndarray, targets: np.ndarray, velocity: np.ndarray) -> None:
         """Held vertices follow their hand: position and velocity set before a step."""
@@ -143,11 +154,15 @@ class ClothScene:
     def set_state(self, state: np.ndarray) -> None:
         mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_forward(self.model, self.data)
-        self._warnings = self._warning_count()
+        self.accept_state()
 
-    def accept_state(self) -> None:
-        """The current state (set from outside, e.g. restored with the warm start) is the
-        new baseline of :meth:`instability`."""
+    def accept_state(self, perturb: bool = True) -> None:
+        """The current state (placed, set, or restored from outside with the warm start) is
+        the new start: the baseline of :meth:`instability`, perturbed under ``PERTURB_ENV``."""
+        if self._perturb_m and perturb:
+            # seeded by the state itself: the same start gets the same noise whichever process
+            # or order reaches it
+            perturb_cloth(self, self._perturb_m, zlib.crc32(self.data.qpos.tobytes()))
         self._warnings = self._warning_count()
 
     def set_light(self, gain: float) -> None:
@@ -171,3 +186,13 @@ class ClothScene:
         if np.abs(self.velocities()).max() > 20.0:
             return "cloth vertices moving faster than 20 m/s"
         return None
+
+
+def perturb_cloth(scene: ClothScene, scale_m: float, seed: int) -> None:
+    """Move every cloth vertex by seeded noise uniform in +-``scale_m`` per axis (velocities
+    kept): a start state that differs from the given one by about what another CPU's rounding
+    makes of it after a few steps."""
+    noise = np.random.default_rng([seed, 0x9E37]).uniform(-scale_m, scale_m,
+                                                           (scene.n_vertices, 3))
+    scene.data.qpos[scene._qpos_index] += noise
+    mujoco.mj_forward(scene.model, scene.data)

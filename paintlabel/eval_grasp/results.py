@@ -67,7 +67,22 @@ def _paper(task: str, method: str) -> str:
     return f"{mean:.2f}" if std is None else f"{mean:.2f} ± {std:.2f}"
 
 
-def results_markdown(rows: list[dict], task: str, segmenter: str, pinch: str) -> str:
+def made_on_line(machines: list[dict]) -> str:
+    """Where the figures were made (eval.json's ``made_on``), as one sentence."""
+    if not machines:
+        return "Made on: not recorded (an evaluation from before eval.json said so)."
+    parts = []
+    for m in machines:
+        packages = m.get("packages", {})
+        parts.append(f"{m.get('cpu', '?')} ({' '.join(m.get('simd', [])) or 'no SIMD flags read'}"
+                     f"), MuJoCo {packages.get('mujoco')}, numpy {packages.get('numpy')}, "
+                     f"Python {m.get('python')}")
+    return ("Made on: " + "; then resumed on ".join(parts) + ". The same seed gives the same "
+            "rows only on the same CPU and software (docs/reproducibility.md).")
+
+
+def results_markdown(rows: list[dict], task: str, segmenter: str, pinch: str,
+                     made_on: list[dict] | None = None) -> str:
     results = summarize(rows)
     trials = max((len(r.per_trial) for r in results), default=0)
     per = max((r.attempts for r in results), default=0) // max(trials, 1)
@@ -84,6 +99,8 @@ def results_markdown(rows: list[dict], task: str, segmenter: str, pinch: str) ->
     for r in results:
         lines.append(f"| {METHODS[r.method].paper_name} | "
                      + " | ".join(str(r.causes.get(c, 0)) for c in CAUSES) + " |")
+    if made_on is not None:
+        lines += ["", made_on_line(made_on)]
     return "\n".join(lines) + "\n"
 
 

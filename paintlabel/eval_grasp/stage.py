@@ -26,6 +26,7 @@ from paintlabel.eval_grasp.results import results_chart, results_markdown, summa
 from paintlabel.grasp.registry import METHODS
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.io.png import encode_png
+from paintlabel.provenance import machine_facts
 from schemas.attempts import ATTEMPTS_V1
 
 MANIFEST, PARTS, ATTEMPTS, RESULTS_MD, RESULTS_PNG, RRD = (
@@ -48,8 +49,10 @@ class EvalSummary:
 
 
 def _manifest(config: EvalGraspConfig, segmenter: str) -> dict:
+    """The settings that decide the results, and where they were made: the same seed gives
+    the same bytes only on the same CPU and software (docs/reproducibility.md)."""
     return {"paintlabel": __version__, "schema": ATTEMPTS_V1.id, "segmenter": segmenter,
-            "settings": config.fingerprint()}
+            "settings": config.fingerprint(), "made_on": [machine_facts()]}
 
 
 def _prepare(config: EvalGraspConfig, manifest: dict) -> Path:
@@ -67,6 +70,11 @@ def _prepare(config: EvalGraspConfig, manifest: dict) -> Path:
             if before != now:
                 raise PaintlabelError(f"was run with {key} = {before!r}, not {now!r}: resume "
                                       "it with the same settings, or --overwrite", out)
+        machines = earlier.get("made_on", [])
+        if manifest["made_on"][0] not in machines:  # resumed elsewhere: its rows are mixed
+            earlier["made_on"] = [*machines, manifest["made_on"][0]]
+            atomic_write_bytes(path, (json.dumps(earlier, indent=2, sort_keys=True)
+                                      + "\n").encode())
         return out
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, (json.dumps(manifest, indent=2, sort_keys=True) + "\n").encode())
@@ -156,8 +164,9 @@ def rejudge(out: Path) -> list[dict]:
 
 
 def _write_results(out: Path, rows: list[dict], config: EvalGraspConfig, segmenter: str) -> None:
+    made_on = json.loads((out / MANIFEST).read_text()).get("made_on", [])
     atomic_write_bytes(out / RESULTS_MD, results_markdown(rows, config.task, segmenter,
-                                                          config.pinch).encode())
+                                                          config.pinch, made_on).encode())
     atomic_write_bytes(out / RESULTS_PNG, encode_png(results_chart(rows, config.task)))
 
 

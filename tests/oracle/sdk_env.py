@@ -14,7 +14,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 SIDE_VENV = REPO / ".venv-k4a"
 # run from the repository root; the README's test command and .ci/run contain it verbatim
-SETUP = 'python3 -m venv .venv-k4a && .venv-k4a/bin/pip install "numpy<2" pyk4a-bundle==1.5.0'
+SETUP = 'python3 -m venv .venv-k4a && .venv-k4a/bin/pip install numpy==1.26.4 pyk4a-bundle==1.5.0'
 VARIABLE = "PAINTLABEL_K4A_PYTHON"
 
 

@@ -56,12 +56,14 @@ def test_the_parked_arm_is_out_of_the_cameras_view_and_out_of_the_truth(world):
 def test_surface_uv_of_points_on_and_above_a_flat_cloth(world):
     world.scene.place_flat(np.zeros(2), 0.0)
     side = CONFIG.cloth.side_m
+    # exact up to 0.1 um: far below any physical scale, and above CI's 1e-9 m perturbation of
+    # the placed cloth (PAINTLABEL_SIM_PERTURB_M)
     for u, v in ((0.0, 0.0), (0.1, 0.2), (side, 0.07)):
         point = np.array([u - side / 2, v - side / 2, CONFIG.cloth.radius_m])
         uv, distance = world.surface_uv(point)
-        assert np.allclose(uv, (u, v), atol=1e-9) and distance < 1e-9
+        assert np.allclose(uv, (u, v), atol=1e-7) and distance < 1e-7
     uv, distance = world.surface_uv(np.array([0.0, 0.0, 0.05]))
-    assert np.allclose(uv, (side / 2, side / 2), atol=1e-9)
+    assert np.allclose(uv, (side / 2, side / 2), atol=1e-7)
     assert distance == pytest.approx(0.05 - CONFIG.cloth.radius_m)
     # beside the cloth: the nearest point is on its border
     uv, distance = world.surface_uv(np.array([side / 2 + 0.03, 0.0, CONFIG.cloth.radius_m]))

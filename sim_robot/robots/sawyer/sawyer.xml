@@ -43,6 +43,18 @@
     </default>
   </default>
 
+  <asset>
+    <!-- the lower fingertip's nose, a triangular prism 20 mm wide in finger_neg's frame: with
+         the gripper tilted 45 degrees (the sliding grasp) its bottom face is horizontal and
+         continues the pad's outer tip corner 8 mm forward along the table to a sharp leading
+         edge, and its top face rises at 20 degrees from that edge back to the pad's inner tip
+         corner. A plain box tip meets the cloth's edge with its end face, which faces down
+         and forward at 45 degrees and ploughs the edge into the table (whether the edge then
+         rides up the inner face hung on the last bits of the arithmetic); the nose runs under
+         the edge and lifts it onto the inner face, as a thin printed fingertip does -->
+    <mesh name="nose" vertex="-0.003000 -0.01 0.070000  -0.003000 0.01 0.070000  0.002657 -0.01 0.075657  0.002657 0.01 0.075657  0.000000 -0.01 0.070000  0.000000 0.01 0.070000"/>
+  </asset>
+
   <worldbody>
     <body name="base" childclass="sawyer" gravcomp="1">
       <inertial pos="0 0 0.04" mass="2.0687" diaginertia="0.0053 0.0053 0.0084"/>
@@ -126,6 +138,7 @@
                               pos="-0.0055 0 0.0225"/>
                         <geom name="pad_neg" class="pad" type="box" size="0.0015 0.01 0.035"
                               pos="-0.0015 0 0.035"/>
+                        <geom name="nose_neg" class="jaw" type="mesh" mesh="nose"/>
                       </body>
                     </body>
                   </body>
