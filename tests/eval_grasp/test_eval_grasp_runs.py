@@ -91,6 +91,15 @@ def test_the_output_is_an_attempts_table_with_its_results(reference):
     assert chart is not None and chart.shape[0] > 300
     manifest = json.loads((reference / "eval.json").read_text())
     assert manifest["settings"]["vertices"] == 7 and manifest["schema"] == "attempts/1"
+    # where it was made: the software and the CPU (docs/reproducibility.md)
+    import mujoco
+    import numpy
+
+    (made_on,) = manifest["made_on"]
+    assert made_on["packages"]["mujoco"] == mujoco.__version__
+    assert made_on["packages"]["numpy"] == numpy.__version__
+    assert made_on["cpu"] and isinstance(made_on["simd"], list)
+    assert f"MuJoCo {mujoco.__version__}, numpy {numpy.__version__}" in md
     assert sorted(p.name for p in (reference / "parts").iterdir()) == [
         "trial-00-attempt-000.parquet", "trial-00-attempt-001.parquet"]
 

@@ -185,6 +185,38 @@ def test_the_servos_hold_a_pose_under_gravity_while_the_gripper_closes(world, re
     assert np.abs(data.qvel[sawyer.dof_index]).max() < 1e-3
 
 
+def test_the_lower_fingertips_nose_runs_flat_and_lowest_under_a_cloths_edge(alone):
+    # the sliding grasp's pose: tilted 45 degrees, sliding along +x. The nose's bottom face is
+    # then horizontal and the gripper's lowest point; its leading edge is 8 mm ahead of the
+    # pad's tip, and its top face rises at about 20 degrees (the ramp the cloth's edge meets)
+    from sim_robot.grasp_settings import SlideGrasp
+
+    model, sawyer = alone
+    data = mujoco.MjData(model)
+    grasp = SlideGrasp.toward(np.array([0.0, 0.0, 0.02]), np.array([1.0, 0.0]))
+    pose = grasp.pre_slide
+    sawyer.set_arm_q(data, sawyer.solve_ik(pose[:3, 3], pose[:3, :3]).require())
+    geom = model.geom(sawyer.prefix + "nose_neg")
+    mesh = model.mesh(geom.dataid[0])
+    local = model.mesh_vert[mesh.vertadr[0]:mesh.vertadr[0] + mesh.vertnum[0]]
+    world = data.geom_xpos[geom.id] + local @ data.geom_xmat[geom.id].reshape(3, 3).T
+    bottom = world[np.argsort(world[:, 2])[:4]]
+    assert np.ptp(bottom[:, 2]) < 2e-5  # horizontal (to the IK residual: microns over 8 mm)
+    fingers = {model.body(sawyer.prefix + n).id for n in ("finger_pos", "finger_neg")}
+    signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
+    for box in (i for i in range(model.ngeom) if model.geom_bodyid[i] in fingers
+                and model.geom_type[i] == mujoco.mjtGeom.mjGEOM_BOX):  # pads and fingers
+        corners = data.geom_xpos[box] + (signs * model.geom_size[box]) @ \
+            data.geom_xmat[box].reshape(3, 3).T
+        assert bottom[:, 2].max() <= corners[:, 2].min() + 2e-5
+    lead = bottom[:, 0].max()
+    pad = data.geom_xpos[model.geom(sawyer.prefix + "pad_neg").id]
+    assert lead - bottom[:, 0].min() == pytest.approx(0.008, abs=1e-6)  # 8 mm ahead
+    top = world[np.argmax(world[:, 2])]
+    ramp = math.degrees(math.atan2(top[2] - bottom[0, 2], lead - top[0]))
+    assert 17 < ramp < 23 and lead > pad[0]
+
+
 def test_a_servo_move_settles_on_the_ik_pose(alone):
     model, sawyer = alone
     data = mujoco.MjData(model)
