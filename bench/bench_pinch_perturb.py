@@ -63,12 +63,21 @@ def run_one(job: tuple[str, int, int, str]) -> dict:
     started = time.perf_counter()
     outcome = execute_grasp(world.scene, world.arm, grasp, execution_settings(mode))
     verdict = verdict_of(world, outcome, chosen_uv)
+    from paintlabel.eval_grasp.attempt import held_points
+
+    held = held_points(outcome)
     return {"mode": mode, "grasp": index, "perturbation": name, "aim": asdict(aim),
             "status": outcome.status, "held_by": outcome.mode, "success": verdict.success,
             "cause": verdict.cause, "detail": verdict.detail,
             "opening_mm": round(outcome.opening_m * 1000, 3),
             "wall_s": round(time.perf_counter() - started, 2),
-            "simulated_s": round(outcome.simulated_s, 3)}
+            "simulated_s": round(outcome.simulated_s, 3),
+            # what the judge read, to judge again offline
+            "chosen_uv": [float(x) for x in chosen_uv],
+            "pinched_pad": [] if held is None else held.pad.tolist(),
+            "pinched_uv": [] if held is None else held.uv.round(9).tolist(),
+            "pinched_local": [] if held is None else held.local.round(9).tolist(),
+            "between_vertices": [int(v) for v in outcome.between]}
 
 
 def report(rows: list[dict]) -> dict:

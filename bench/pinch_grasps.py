@@ -99,6 +99,8 @@ def verdict_of(world, outcome, chosen_uv):
                  task="edges", side_m=world.config.cloth.side_m,
                  pinched_pos=empty if pinched is None else pinched.on(0).uv,
                  pinched_neg=empty if pinched is None else pinched.on(1).uv,
+                 local_pos=None if pinched is None else pinched.on(0).local,
+                 local_neg=None if pinched is None else pinched.on(1).local,
                  chosen_uv=chosen_uv, chosen_off_cloth_m=0.0,
                  between_uv=world.scene.vertex_uv[outcome.between], status=outcome.status,
                  problem=outcome.instability)

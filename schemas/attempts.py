@@ -1,4 +1,4 @@
-"""``attempts/1``: one row per grasp attempt of ``paintlabel eval-grasp``.
+"""``attempts/2``: one row per grasp attempt of ``paintlabel eval-grasp``.
 
 Written as ``OUT/attempts.parquet``, sorted by trial, attempt and method (the registry's order).
 An attempt is (method, trial, attempt): every method of one (trial, attempt) grasps the same
@@ -7,7 +7,11 @@ flattened row-major; points and directions world metres (z up, table top z = 0);
 flat cloth's coordinate in metres from a corner. ``pinched_uv`` lists (u, v) pairs of where
 the pads' inner faces touched the cloth after the lift (for cloth the attached fallback
 carried: at the end of the close); ``pinched_pad`` which pad touched each
-(0: +x jaw, 1: -x jaw); ``between_vertices`` the grid vertices lying between the pads.
+(0: +x jaw, 1: -x jaw); ``pinched_local`` where each touch was in the grasp frame (x, y, z
+triples: x the closing line, y across the pads' width, z along the fingers), so the judge can
+tell a touch directly across from one on the other pad; ``between_vertices`` the grid vertices
+lying between the pads. ``attempts/1`` is the same without ``pinched_local``: such rows are
+judged from UV alone (``paintlabel.eval_grasp.judge``), and ``rejudge`` reads them.
 Timings are wall seconds and vary between runs; everything else is a
 function of the run's settings and seed.
 """
@@ -66,6 +70,12 @@ ATTEMPTS_V1 = Contract(
         pa.field("select_wall_s", _F64, nullable=False),
         pa.field("execute_wall_s", _F64, nullable=False),
     ),
+)
+
+ATTEMPTS_V2 = Contract(
+    name="attempts",
+    version=2,
+    fields=ATTEMPTS_V1.fields + (pa.field("pinched_local", pa.list_(_F64), nullable=False),),
 )
 
 TIMING_COLUMNS = ("drop_wall_s", "select_wall_s", "execute_wall_s")

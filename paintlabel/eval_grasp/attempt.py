@@ -206,6 +206,8 @@ def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: i
         else _problem(outcome),
         "pinched_uv": [] if pinched is None else np.round(pinched.uv, 9).reshape(-1).tolist(),
         "pinched_pad": [] if pinched is None else pinched.pad.astype(int).tolist(),
+        "pinched_local": [] if pinched is None else np.round(pinched.local, 9).reshape(-1)
+        .tolist(),
         "between_vertices": [] if outcome is None else np.asarray(outcome.between).tolist(),
         "drop_tries": drop_tries,
         "simulated_s": 0.0 if outcome is None else float(outcome.simulated_s),
@@ -219,7 +221,7 @@ HELD_STATUSES = ("lifted", "tangled")
 
 def verdict_of_row(row: dict, config: EvalGraspConfig, rules: JudgeRules = JudgeRules(),
                    vertex_uv: np.ndarray | None = None) -> Verdict:
-    """The judge's verdict from an attempts/1 row's facts alone: an evaluation can be judged
+    """The judge's verdict from an attempts/2 (or /1) row's facts alone: an evaluation can be judged
     again (other rules, a fixed judge) without simulating anything."""
     if vertex_uv is None:
         from sim_robot.cloth import ClothConfig
@@ -228,11 +230,16 @@ def verdict_of_row(row: dict, config: EvalGraspConfig, rules: JudgeRules = Judge
     status = row["status"] or ""
     uv = np.reshape(row["pinched_uv"], (-1, 2))
     pad = np.asarray(row["pinched_pad"], int)
+    local = np.reshape(row.get("pinched_local") or [], (-1, 3))
+    if len(local) != len(pad):  # an attempts/1 row: judged from UV alone
+        local = None
     chosen = row["chosen_uv"]
     off = row["chosen_off_cloth_m"]
     return judge(found=row["found"], reachable=status not in ("unreachable", "blocked"),
                  stable=status != "unstable", lifted=status in HELD_STATUSES, task=row["task"],
                  side_m=config.cloth_size_m, pinched_pos=uv[pad == 0], pinched_neg=uv[pad == 1],
+                 local_pos=None if local is None else local[pad == 0],
+                 local_neg=None if local is None else local[pad == 1],
                  chosen_uv=None if chosen is None else np.asarray(chosen),
                  chosen_off_cloth_m=math.inf if off is None else off,
                  between_uv=vertex_uv[np.asarray(row["between_vertices"], np.intp)],

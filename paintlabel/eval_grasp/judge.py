@@ -11,9 +11,10 @@ fingers, or two separate layers, is a failure.
 Everything is measured on the flat cloth (UV, metres from a corner), where "the border" and
 "a corner" are exact. *What is pinched* is where the pads' inner faces touch the cloth after
 the lift (``sim_robot.pinch.pinched_points``: contact points mapped into their elements, so
-finer than the vertex grid). A single layer between two pads is touched by both at the same
-cloth points; when the two pads touch cloth far apart in UV, two layers lie between them and
-the layer nearer the border in UV is a fold's flap: the fold is as long as that flap reaches.
+finer than the vertex grid; sampled over the hold's last 0.1 s). A single layer between two
+pads is touched by both at the same cloth points where the touches face each other; when the
+two pads touch cloth far apart in UV there, two layers lie between them and the layer nearer
+the border in UV is a fold's flap: the fold is as long as that flap reaches.
 
 Failure causes: *no grasp* (the method found nothing), *unreachable* (the arm could not reach
 it, after one re-plan), *unstable* (the simulation failed), *misdetection* (the chosen point
@@ -37,6 +38,8 @@ class JudgeRules:
     corner_band_m: float = 0.05  # the corner rule: within 5 cm of a corner, folds up to 5 cm
     # the pads touch points this far apart in UV: two layers between them, not one
     layer_gap_m: float = 0.03
+    # touches this close across the pads' width and along the fingers face each other
+    across_m: float = 0.005
     off_cloth_m: float = 0.015  # a chosen point farther from the cloth is not on it
 
     def band(self, task: str) -> float:
@@ -64,14 +67,29 @@ def feature_distance(uv: np.ndarray, side_m: float, task: str) -> np.ndarray:
 
 
 def pinch_layers(uv_pos: np.ndarray, uv_neg: np.ndarray, side_m: float, task: str,
-                 rules: JudgeRules) -> tuple[int, float]:
+                 rules: JudgeRules, local_pos: np.ndarray | None = None,
+                 local_neg: np.ndarray | None = None) -> tuple[int, float]:
     """(layers, fold length in m) from the UV points each pad touches: one layer when the
     pads touch the same cloth; else two, and the fold is as long as the flap (the pad's
-    points nearer the feature) reaches from it."""
+    points nearer the feature) reaches from it.
+
+    With the touches' grasp-frame positions (``local_*``, (K, 3)), "the same cloth" is read
+    where it is defined: at touches directly across from each other (within
+    ``rules.across_m`` across the pads' width and along the fingers). A single layer lying
+    along one pad and touched by the other only near the tip is then one layer, however many
+    places the first pad touches beyond; without positions (attempts/1 rows), or with no
+    touches across from each other, every touch counts."""
     if len(uv_pos) == 0 or len(uv_neg) == 0:
         return 0, math.nan
     gaps = np.linalg.norm(uv_pos[:, None, :] - uv_neg[None], axis=2)
-    separation = float(np.median(np.concatenate([gaps.min(axis=1), gaps.min(axis=0)])))
+    if local_pos is not None and local_neg is not None and len(local_pos) == len(uv_pos) \
+            and len(local_neg) == len(uv_neg):
+        offset = np.abs(np.asarray(local_pos)[:, None, 1:] - np.asarray(local_neg)[None, :, 1:])
+        across = np.all(offset <= rules.across_m, axis=2)
+        if across.any():
+            gaps = np.where(across, gaps, np.inf)
+    nearest = np.concatenate([gaps.min(axis=1), gaps.min(axis=0)])
+    separation = float(np.median(nearest[np.isfinite(nearest)]))
     if separation <= rules.layer_gap_m:
         return 1, 0.0
     depths = [feature_distance(points, side_m, task) for points in (uv_pos, uv_neg)]
@@ -83,13 +101,15 @@ def judge(*, found: bool, reachable: bool, stable: bool, lifted: bool, task: str
           side_m: float, pinched_pos: np.ndarray, pinched_neg: np.ndarray,
           chosen_uv: np.ndarray | None, chosen_off_cloth_m: float,
           between_uv: np.ndarray | None = None, rules: JudgeRules = JudgeRules(),
-          status: str = "", problem: str | None = None) -> Verdict:
+          status: str = "", problem: str | None = None, local_pos: np.ndarray | None = None,
+          local_neg: np.ndarray | None = None) -> Verdict:
     """The verdict of one attempt (see the module docstring). ``pinched_*``: UV points the +x
     and -x pads' inner faces touch after the lift; ``between_uv``: UV of the cloth vertices
     lying between the pads (the pads press a coarse cloth at a few points only, so what they
     hold reaches as far as either); ``chosen_uv``: the flat-cloth point under the method's
     grasp point, ``chosen_off_cloth_m`` how far that point was from the cloth; ``problem`` what
-    made it unreachable or unstable, for the detail."""
+    made it unreachable or unstable, for the detail; ``local_*`` the touches' grasp-frame
+    positions, when known (see :func:`pinch_layers`)."""
     band = rules.band(task)
     feature = "the border" if task == "edges" else "a corner"
     if not found:
@@ -106,7 +126,8 @@ def judge(*, found: bool, reachable: bool, stable: bool, lifted: bool, task: str
                              np.reshape([] if between_uv is None else between_uv, (-1, 2))])
     reach = float(feature_distance(points, side_m, task).min()) if len(points) else math.nan
     layers, fold = pinch_layers(np.reshape(pinched_pos, (-1, 2)),
-                                np.reshape(pinched_neg, (-1, 2)), side_m, task, rules)
+                                np.reshape(pinched_neg, (-1, 2)), side_m, task, rules,
+                                local_pos, local_neg)
     facts = dict(layers=layers, reach_m=reach, fold_m=fold, chosen_m=chosen)
     if lifted and layers >= 1 and reach <= band and fold <= band:
         held = "one layer" if layers == 1 else f"folded {fold * 100:.1f} cm"

@@ -27,7 +27,7 @@ from paintlabel.grasp.registry import METHODS
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.io.png import encode_png
 from paintlabel.provenance import machine_facts
-from schemas.attempts import ATTEMPTS_V1
+from schemas.attempts import ATTEMPTS_V2
 
 MANIFEST, PARTS, ATTEMPTS, RESULTS_MD, RESULTS_PNG, RRD = (
     "eval.json", "parts", "attempts.parquet", "results.md", "results.png", "rrd")
@@ -51,7 +51,7 @@ class EvalSummary:
 def _manifest(config: EvalGraspConfig, segmenter: str) -> dict:
     """The settings that decide the results, and where they were made: the same seed gives
     the same bytes only on the same CPU and software (docs/reproducibility.md)."""
-    return {"paintlabel": __version__, "schema": ATTEMPTS_V1.id, "segmenter": segmenter,
+    return {"paintlabel": __version__, "schema": ATTEMPTS_V2.id, "segmenter": segmenter,
             "settings": config.fingerprint(), "made_on": [machine_facts()]}
 
 
@@ -82,7 +82,7 @@ def _prepare(config: EvalGraspConfig, manifest: dict) -> Path:
 
 
 def _write_part(parts: Path, unit: Unit, rows: list[dict], metadata: dict) -> None:
-    table = pa.Table.from_pylist(rows, schema=ATTEMPTS_V1.schema(metadata))
+    table = pa.Table.from_pylist(rows, schema=ATTEMPTS_V2.schema(metadata))
     with atomic_path(parts / f"{unit.name}.parquet") as tmp:
         pq.write_table(table, tmp)
 
@@ -92,10 +92,10 @@ def _merge(out: Path, units: list[Unit], metadata: dict) -> list[dict]:
     rows: list[dict] = []
     for unit in units:
         part = out / PARTS / f"{unit.name}.parquet"
-        ATTEMPTS_V1.validate(pq.read_schema(part), part)
+        ATTEMPTS_V2.validate(pq.read_schema(part), part)
         rows.extend(pq.read_table(part).to_pylist())
     rows.sort(key=lambda row: (row["trial"], row["attempt"], order[row["method"]]))
-    table = pa.Table.from_pylist(rows, schema=ATTEMPTS_V1.schema(metadata))
+    table = pa.Table.from_pylist(rows, schema=ATTEMPTS_V2.schema(metadata))
     with atomic_path(out / ATTEMPTS) as tmp:
         pq.write_table(table, tmp)
     return rows
@@ -154,6 +154,8 @@ def rejudge(out: Path) -> list[dict]:
         rows = pq.read_table(part).to_pylist()
         for row in rows:
             row.setdefault("problem", None)
+            # an attempts/1 row: no grasp-frame positions of the touches, judged from UV alone
+            row.setdefault("pinched_local", [])
             row.update(verdict_fields(verdict_of_row(row, config)))
         unit = Unit(rows[0]["trial"], rows[0]["attempt"])
         _write_part(out / PARTS, unit, rows, metadata)

@@ -113,3 +113,46 @@ def test_corners_within_5_cm_of_a_corner(distance, success):
     # the same pinch at an edge's middle is no corner grasp
     middle = verdict(strip(0.0, 0.04), strip(0.0, 0.04), task="corners", chosen=(0.0, 0.15))
     assert not middle.success and middle.cause == "misdetection"
+
+
+def along_fingers(uv: np.ndarray, z0: float, z1: float) -> np.ndarray:
+    """Grasp-frame positions of touches spread along the fingers from z0 to z1 (m), at the
+    pads' middle across their width."""
+    return np.stack([np.zeros(len(uv)), np.zeros(len(uv)), np.linspace(z0, z1, len(uv))], 1)
+
+
+def test_one_layer_lying_along_a_pad_touched_by_the_other_near_the_tip_is_one_layer():
+    # the cloth's edge rode up the lower pad: it touches the layer from the border (up the
+    # finger) to 4.5 cm in (at the tip); the upper pad touches it only near the tip, where
+    # the two face each other. Every touch counted: most of the lower pad's are 2-4.5 cm from
+    # any upper touch, so it read as a fold; the facing touches say one layer
+    lower = np.concatenate([strip(0.0, 0.01, n=6), strip(0.04, 0.045, n=2)])
+    upper = strip(0.04, 0.045, n=2)
+    lower_local = np.concatenate([along_fingers(lower[:6], -0.02, -0.03),
+                                  along_fingers(lower[6:], -0.064, -0.068)])
+    upper_local = along_fingers(upper, -0.064, -0.068)
+    assert pinch_layers(upper, lower, SIDE, "edges", JudgeRules())[0] == 2  # UV alone
+    layers, fold = pinch_layers(upper, lower, SIDE, "edges", JudgeRules(), upper_local,
+                                lower_local)
+    assert layers == 1 and fold == 0.0
+    result = verdict(upper, lower, local_pos=upper_local, local_neg=lower_local)
+    assert result.success and result.layers == 1
+
+
+def test_two_layers_facing_each_other_are_still_a_fold():
+    # a 2.5 cm flap folded under: the pads face each other along the same stretch of the
+    # fingers, one touching the flap, the other the cloth 3 cm and more away from it in UV
+    flap, under = strip(0.0, 0.025), strip(0.055, 0.08)
+    local = along_fingers(flap, -0.03, -0.06)
+    layers, fold = pinch_layers(flap, under, SIDE, "edges", JudgeRules(), local, local)
+    assert layers == 2 and fold == pytest.approx(0.025)
+    assert not verdict(flap, under, local_pos=local, local_neg=local).success
+
+
+def test_touches_that_face_nothing_fall_back_to_every_touch():
+    # the pads touch the cloth at different stretches of the fingers: no facing pair, so
+    # every touch counts, as for rows without positions
+    flap, under = strip(0.0, 0.025), strip(0.055, 0.08)
+    layers, _ = pinch_layers(flap, under, SIDE, "edges", JudgeRules(),
+                             along_fingers(flap, -0.01, -0.02), along_fingers(under, -0.05, -0.06))
+    assert layers == 2
