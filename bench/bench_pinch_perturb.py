@@ -8,6 +8,7 @@ gave another (success, cause); then the totals. Writes the rows as JSON with ``-
 
     python bench/bench_pinch_perturb.py --mode attached --workers 2
     python bench/bench_pinch_perturb.py --mode friction --grasps 0-9
+    python bench/bench_pinch_perturb.py --rejudge rows.json   # judge saved rows again
 """
 
 from __future__ import annotations
@@ -110,6 +111,31 @@ def report(rows: list[dict]) -> dict:
     return summary
 
 
+def rejudge(rows: list[dict], vertices: int) -> list[dict]:
+    """The rows judged again by the current judge from what they saved (no simulation)."""
+    import numpy as np
+
+    from paintlabel.eval_grasp.attempt import HELD_STATUSES
+    from paintlabel.eval_grasp.judge import judge
+    from sim_robot.cloth import ClothConfig
+
+    cloth = ClothConfig(vertices=vertices)
+    for row in rows:
+        pad = np.asarray(row["pinched_pad"], int)
+        uv, local = np.reshape(row["pinched_uv"], (-1, 2)), np.reshape(row["pinched_local"],
+                                                                         (-1, 3))
+        verdict = judge(found=True, reachable=row["status"] not in ("unreachable", "blocked"),
+                        stable=row["status"] != "unstable", lifted=row["status"] in HELD_STATUSES,
+                        task="edges", side_m=cloth.side_m, pinched_pos=uv[pad == 0],
+                        pinched_neg=uv[pad == 1], chosen_uv=np.asarray(row["chosen_uv"]),
+                        chosen_off_cloth_m=0.0, local_pos=local[pad == 0],
+                        local_neg=local[pad == 1],
+                        between_uv=cloth.vertex_uv()[np.asarray(row["between_vertices"], int)],
+                        status=row["status"])
+        row.update(success=verdict.success, cause=verdict.cause, detail=verdict.detail)
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mode", choices=("friction", "attached", "both"), default="attached")
@@ -119,7 +145,13 @@ def main() -> None:
                         help="comma-separated names (as placed is always run)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, help="write every run's row here")
+    parser.add_argument("--rejudge", type=Path, metavar="JSON",
+                        help="judge a --json file's rows again (after a change of the judge)")
     args = parser.parse_args()
+    if args.rejudge:
+        saved = json.loads(args.rejudge.read_text())
+        report(rejudge(saved["rows"], args.vertices))
+        return
     names = ["as placed"] + [n for n in args.perturbations.split(",")
                              if n in PERTURBATIONS and n != "as placed"]
     modes = ("attached", "friction") if args.mode == "both" else (args.mode,)

@@ -38,8 +38,11 @@ class JudgeRules:
     corner_band_m: float = 0.05  # the corner rule: within 5 cm of a corner, folds up to 5 cm
     # the pads touch points this far apart in UV: two layers between them, not one
     layer_gap_m: float = 0.03
-    # touches this close across the pads' width and along the fingers face each other
-    across_m: float = 0.005
+    # touches this close across the pads' width and along the fingers face each other: half
+    # the evaluation's 17 x 17 grid spacing (1.9 cm), as a contact lands on a cloth element
+    # within about half an element of where the element is pressed (5 mm missed facing
+    # touches 6-9 mm apart on a single layer)
+    across_m: float = 0.01
     off_cloth_m: float = 0.015  # a chosen point farther from the cloth is not on it
 
     def band(self, task: str) -> float:

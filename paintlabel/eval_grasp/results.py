@@ -46,7 +46,7 @@ class MethodResult:
 
 
 def summarize(rows: list[dict]) -> list[MethodResult]:
-    """Per method (in the registry's order), from attempts/1 rows."""
+    """Per method (in the registry's order), from attempts/2 (or /1) rows."""
     results = []
     for method in [name for name in METHODS if any(row["method"] == name for row in rows)]:
         mine = [row for row in rows if row["method"] == method]

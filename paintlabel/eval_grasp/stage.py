@@ -2,7 +2,7 @@
 
 OUT/ holds ``eval.json`` (the settings that decide the results, checked on ``--resume``),
 ``parts/`` (one Parquet file per finished (trial, attempt), written atomically by the driver),
-and, once every unit is done, ``attempts.parquet`` (attempts/1, sorted), ``results.md`` and
+and, once every unit is done, ``attempts.parquet`` (attempts/2, sorted), ``results.md`` and
 ``results.png``; with ``--rrd``, ``rrd/<unit>.rrd`` per unit.
 """
 

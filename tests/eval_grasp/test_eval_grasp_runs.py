@@ -14,7 +14,7 @@ import cv2
 import pyarrow.parquet as pq
 import pytest
 
-from schemas.attempts import ATTEMPTS_V1, TIMING_COLUMNS
+from schemas.attempts import ATTEMPTS_V2, TIMING_COLUMNS
 from tests.extract.helpers import run_cli
 
 TINY = ["--segmenter", "oracle", "--pinch", "attached", "--methods", "ours,canny-depth",
@@ -72,7 +72,7 @@ def test_each_attempt_is_logged_and_the_folder_opens_in_view(reference, tmp_path
 
 
 def test_the_output_is_an_attempts_table_with_its_results(reference):
-    ATTEMPTS_V1.validate(pq.read_schema(reference / "attempts.parquet"))
+    ATTEMPTS_V2.validate(pq.read_schema(reference / "attempts.parquet"))
     table = rows(reference)
     assert [(r["attempt"], r["method"]) for r in table] == [
         (0, "ours"), (0, "canny-depth"), (1, "ours"), (1, "canny-depth")]
@@ -85,12 +85,13 @@ def test_the_output_is_an_attempts_table_with_its_results(reference):
         if row["success"]:
             assert row["status"] in ("lifted", "tangled") and row["layers"] >= 1
             assert len(row["pinched_uv"]) == 2 * len(row["pinched_pad"]) > 0
+            assert len(row["pinched_local"]) == 3 * len(row["pinched_pad"])
     md = (reference / "results.md").read_text()
     assert "| Ours |" in md and "0.70 ± 0.20" in md and "## Failure causes" in md
     chart = cv2.imread(str(reference / "results.png"))
     assert chart is not None and chart.shape[0] > 300
     manifest = json.loads((reference / "eval.json").read_text())
-    assert manifest["settings"]["vertices"] == 7 and manifest["schema"] == "attempts/1"
+    assert manifest["settings"]["vertices"] == 7 and manifest["schema"] == "attempts/2"
     # where it was made: the software and the CPU (docs/reproducibility.md)
     import mujoco
     import numpy
@@ -150,3 +151,28 @@ def test_ray_gives_the_rows_of_the_local_run_and_logs_each_attempt(reference, tm
     local = chunk.RrdReader(reference / "rrd" / "trial-00-attempt-000.rrd").store().summary()
     assert "/canny-depth/outcome" in local
 
+
+
+def test_rejudge_reads_attempts_1_parts_and_writes_attempts_2(reference, tmp_path):
+    # an evaluation from before the touches' grasp-frame positions were recorded: its parts
+    # are attempts/1; rejudge judges them from UV alone and writes them as attempts/2
+    import json as json_module
+    import shutil
+
+    import pyarrow as pa
+
+    from paintlabel.eval_grasp.stage import rejudge
+    from schemas.attempts import ATTEMPTS_V1
+
+    out = tmp_path / "old"
+    shutil.copytree(reference, out, ignore=shutil.ignore_patterns("rrd"))
+    for part in (out / "parts").glob("*.parquet"):
+        table = pq.read_table(part)
+        metadata = json_module.loads(table.schema.metadata[b"paintlabel"])
+        metadata.pop("schema")
+        old = table.drop_columns(["pinched_local"]).to_pylist()
+        pq.write_table(pa.Table.from_pylist(old, schema=ATTEMPTS_V1.schema(metadata)), part)
+    judged = rejudge(out)
+    ATTEMPTS_V2.validate(pq.read_schema(out / "attempts.parquet"))
+    assert all(row["pinched_local"] == [] for row in judged)
+    assert len(judged) == len(rows(reference))

@@ -156,3 +156,16 @@ def test_touches_that_face_nothing_fall_back_to_every_touch():
     layers, _ = pinch_layers(flap, under, SIDE, "edges", JudgeRules(),
                              along_fingers(flap, -0.01, -0.02), along_fingers(under, -0.05, -0.06))
     assert layers == 2
+
+
+@pytest.mark.parametrize("apart, layers", [(0.009, 1), (0.011, 2)])
+def test_touches_face_each_other_within_1_cm(apart, layers):
+    # the lower pad touches the border high up the finger and the cloth 4 cm in near the tip;
+    # the upper pad touches the cloth 4 cm in, ``apart`` along the fingers from the lower's
+    lower = np.concatenate([strip(0.0, 0.01, n=6), strip(0.04, 0.04, n=1)])
+    upper = strip(0.041, 0.041, n=1)
+    lower_local = np.concatenate([along_fingers(lower[:6], -0.02, -0.03),
+                                  along_fingers(lower[6:], -0.06, -0.06)])
+    upper_local = along_fingers(upper, -0.06 + apart, -0.06 + apart)
+    assert pinch_layers(upper, lower, SIDE, "edges", JudgeRules(), upper_local,
+                        lower_local)[0] == layers
