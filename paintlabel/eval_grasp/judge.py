@@ -38,11 +38,6 @@ class JudgeRules:
     corner_band_m: float = 0.05  # the corner rule: within 5 cm of a corner, folds up to 5 cm
     # the pads touch points this far apart in UV: two layers between them, not one
     layer_gap_m: float = 0.03
-    # touches this close across the pads' width and along the fingers face each other: half
-    # the evaluation's 17 x 17 grid spacing (1.9 cm), as a contact lands on a cloth element
-    # within about half an element of where the element is pressed (5 mm missed facing
-    # touches 6-9 mm apart on a single layer)
-    across_m: float = 0.01
     off_cloth_m: float = 0.015  # a chosen point farther from the cloth is not on it
 
     def band(self, task: str) -> float:
@@ -77,22 +72,26 @@ def pinch_layers(uv_pos: np.ndarray, uv_neg: np.ndarray, side_m: float, task: st
     points nearer the feature) reaches from it.
 
     With the touches' grasp-frame positions (``local_*``, (K, 3)), "the same cloth" is read
-    where it is defined: at touches directly across from each other (within
-    ``rules.across_m`` across the pads' width and along the fingers). A single layer lying
-    along one pad and touched by the other only near the tip is then one layer, however many
-    places the first pad touches beyond; without positions (attempts/1 rows), or with no
-    touches across from each other, every touch counts."""
+    where it is defined, across the pads: each touch is compared (in UV) with the other pad's
+    touch nearest it in the grasp frame (across the pads' width and along the fingers), and
+    the pads hold one layer when either pad's touches are mostly across from the same cloth
+    (the median gap of either pad within ``rules.layer_gap_m``). A single layer lying along
+    one pad and touched by the other only near the tip is then one layer, however many places
+    the first pad touches farther up; two layers are across from each other at every touch.
+    Without positions (attempts/1 rows) each touch is compared with the other pad's nearest
+    in UV, all touches pooled, as before."""
     if len(uv_pos) == 0 or len(uv_neg) == 0:
         return 0, math.nan
     gaps = np.linalg.norm(uv_pos[:, None, :] - uv_neg[None], axis=2)
     if local_pos is not None and local_neg is not None and len(local_pos) == len(uv_pos) \
             and len(local_neg) == len(uv_neg):
-        offset = np.abs(np.asarray(local_pos)[:, None, 1:] - np.asarray(local_neg)[None, :, 1:])
-        across = np.all(offset <= rules.across_m, axis=2)
-        if across.any():
-            gaps = np.where(across, gaps, np.inf)
-    nearest = np.concatenate([gaps.min(axis=1), gaps.min(axis=0)])
-    separation = float(np.median(nearest[np.isfinite(nearest)]))
+        apart = np.linalg.norm(np.asarray(local_pos)[:, None, 1:]
+                               - np.asarray(local_neg)[None, :, 1:], axis=2)
+        across_pos = gaps[np.arange(len(uv_pos)), apart.argmin(axis=1)]
+        across_neg = gaps[apart.argmin(axis=0), np.arange(len(uv_neg))]
+        separation = float(min(np.median(across_pos), np.median(across_neg)))
+    else:
+        separation = float(np.median(np.concatenate([gaps.min(axis=1), gaps.min(axis=0)])))
     if separation <= rules.layer_gap_m:
         return 1, 0.0
     depths = [feature_distance(points, side_m, task) for points in (uv_pos, uv_neg)]

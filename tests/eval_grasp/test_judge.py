@@ -149,23 +149,23 @@ def test_two_layers_facing_each_other_are_still_a_fold():
     assert not verdict(flap, under, local_pos=local, local_neg=local).success
 
 
-def test_touches_that_face_nothing_fall_back_to_every_touch():
-    # the pads touch the cloth at different stretches of the fingers: no facing pair, so
-    # every touch counts, as for rows without positions
+def test_two_layers_touched_at_different_stretches_of_the_fingers_are_still_two():
+    # one pad touches the flap high up the fingers, the other the cloth under it near the
+    # tips: whatever each touch is compared with across the pads is the other layer
     flap, under = strip(0.0, 0.025), strip(0.055, 0.08)
     layers, _ = pinch_layers(flap, under, SIDE, "edges", JudgeRules(),
                              along_fingers(flap, -0.01, -0.02), along_fingers(under, -0.05, -0.06))
     assert layers == 2
 
 
-@pytest.mark.parametrize("apart, layers", [(0.009, 1), (0.011, 2)])
-def test_touches_face_each_other_within_1_cm(apart, layers):
-    # the lower pad touches the border high up the finger and the cloth 4 cm in near the tip;
-    # the upper pad touches the cloth 4 cm in, ``apart`` along the fingers from the lower's
-    lower = np.concatenate([strip(0.0, 0.01, n=6), strip(0.04, 0.04, n=1)])
-    upper = strip(0.041, 0.041, n=1)
-    lower_local = np.concatenate([along_fingers(lower[:6], -0.02, -0.03),
-                                  along_fingers(lower[6:], -0.06, -0.06)])
-    upper_local = along_fingers(upper, -0.06 + apart, -0.06 + apart)
-    assert pinch_layers(upper, lower, SIDE, "edges", JudgeRules(), upper_local,
-                        lower_local)[0] == layers
+def test_a_touch_is_compared_with_the_touch_across_from_it_not_the_nearest_in_uv():
+    # the upper pad's one touch lies across from the lower pad's touch 1.3 cm away in UV, and
+    # 6 cm along the fingers from a lower touch on the very same UV spot: across decides
+    upper = np.array([[0.076, 0.038]])
+    lower = np.array([[0.0674, 0.0475], [0.076, 0.0385], [0.0, 0.04]])
+    upper_local = np.array([[0.003, 0.0, -0.007]])
+    lower_local = np.array([[-0.003, -0.01, 0.0], [-0.003, 0.0, -0.067], [-0.003, 0.005, -0.045]])
+    layers, _ = pinch_layers(upper, lower, SIDE, "edges", JudgeRules(), upper_local, lower_local)
+    assert layers == 1
+    far = np.array([[0.0, 0.04], [0.076, 0.0385], [0.0, 0.04]])  # across from it: the border
+    assert pinch_layers(upper, far, SIDE, "edges", JudgeRules(), upper_local, lower_local)[0] == 2
