@@ -12,6 +12,13 @@ cloth)::
 
 ``rejudge OUT...``: judge an evaluation again from its rows' facts (nothing is simulated), then
 summarize it.
+
+``compare A B``: two evaluations of the same cloths (the same seed and settings; B e.g. run
+with ``PAINTLABEL_SIM_PERTURB_M=1e-9``, or on another machine): how many outcomes (success,
+cause) differ, and which, beside the chosen pixels that differ::
+
+    PAINTLABEL_SIM_PERTURB_M=1e-9 paintlabel eval-grasp ... --out B
+    python bench/bench_eval_grasp.py compare A B
 """
 
 from __future__ import annotations
@@ -88,6 +95,28 @@ def rejudge(args) -> None:
     summary(args)
 
 
+def compare(args) -> None:
+    import pyarrow.parquet as pq
+
+    def keyed(out):
+        rows = pq.read_table(Path(out) / "attempts.parquet").to_pylist()
+        return {(row["trial"], row["attempt"], row["method"]): row for row in rows}
+
+    a, b = keyed(args.a), keyed(args.b)
+    shared = sorted(set(a) & set(b))
+    pixels = sum((a[k]["u"], a[k]["v"]) != (b[k]["u"], b[k]["v"]) for k in shared)
+    flips = [k for k in shared if (a[k]["success"], a[k]["cause"]) != (b[k]["success"],
+                                                                       b[k]["cause"])]
+    for trial, attempt, method in flips:
+        x, y = a[(trial, attempt, method)], b[(trial, attempt, method)]
+        print(f"  trial {trial} attempt {attempt} {method:26s} {x['cause'] or 'success':12s} "
+              f"({x['detail']}) -> {y['cause'] or 'success'} ({y['detail']})")
+    for name, rows in (("A", a), ("B", b)):
+        done = [rows[k] for k in shared]
+        print(f"{name}: {sum(r['success'] for r in done)}/{len(done)} successes")
+    print(f"{len(flips)} of {len(shared)} outcomes differ; {pixels} chosen pixels differ")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -105,6 +134,10 @@ def main() -> None:
     again = commands.add_parser("rejudge", help="judge OUT's attempts again from their facts")
     again.add_argument("outs", nargs="+")
     again.set_defaults(run=rejudge)
+    pair = commands.add_parser("compare", help="outcomes that differ between two evaluations")
+    pair.add_argument("a")
+    pair.add_argument("b")
+    pair.set_defaults(run=compare)
     args = parser.parse_args()
     args.run(args)
 

@@ -51,8 +51,10 @@ class ClothConfig:
             f'poisson="0" elastic2d="both" damping="{self.damping:.6g}"/>'
             # contacts found 2 mm early (margin) but pushing only on touch (gap): without it,
             # vertices dragged over the table can end up, and stay, a centimetre inside it
+            # conaffinity 1 | 2: the table's and the robot's contacts as before, and the
+            # robot's fingertips, which touch nothing else (robots/sawyer/sawyer.xml)
             f'<contact selfcollide="auto" condim="3" friction="{self.friction:.6g}" '
-            'margin="0.002" gap="0.002"/>'
+            'margin="0.002" gap="0.002" contype="1" conaffinity="3"/>'
             "</flexcomp>"
         )
 

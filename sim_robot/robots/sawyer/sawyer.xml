@@ -34,10 +34,15 @@
         <joint type="slide" axis="1 0 0" range="0 0.034" armature="0.2" damping="5"
                frictionloss="0.1" solreflimit="0.004 1"/>
         <geom type="box" rgba="0.6 0.6 0.62 1"/>
-        <!-- the pads: high friction, torsional friction (condim 4), stiff soft contacts -->
+        <!-- the pads: high friction, torsional friction (condim 4), stiff soft contacts.
+             contype 2 / conaffinity 0: they touch the cloth (whose conaffinity has bit 2,
+             sim_robot/cloth.py) but not the table: the lower fingertip skims the table
+             0.3 mm up, and a rigid tip there turned the arm's sub-millimetre sag and the
+             IK's 2-degree tolerance into tens of newtons of table friction that stopped the
+             slide; the real printed fingertip is compliant -->
         <default class="pad">
           <geom friction="1.5 0.005 0.0001" condim="4" solref="0.005 1"
-                solimp="0.95 0.99 0.001" rgba="0.2 0.2 0.22 1"/>
+                solimp="0.95 0.99 0.001" rgba="0.2 0.2 0.22 1" contype="2" conaffinity="0"/>
         </default>
       </default>
     </default>
@@ -138,7 +143,8 @@
                               pos="-0.0055 0 0.0225"/>
                         <geom name="pad_neg" class="pad" type="box" size="0.0015 0.01 0.035"
                               pos="-0.0015 0 0.035"/>
-                        <geom name="nose_neg" class="jaw" type="mesh" mesh="nose"/>
+                        <geom name="nose_neg" class="jaw" type="mesh" mesh="nose" contype="2"
+                              conaffinity="0"/>
                       </body>
                     </body>
                   </body>
