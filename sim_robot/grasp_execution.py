@@ -190,10 +190,20 @@ def _segment(arm: Sawyer, q_start: np.ndarray, start: np.ndarray, end: np.ndarra
 
 def _timed(qs: np.ndarray, length_m: float, speed_m_s: float, fraction: float) -> np.ndarray:
     """Waypoint times for a Cartesian segment: its speed, or slower where a joint would exceed
-    its limit."""
+    its limit; then eased (smoothstep in time, the same duration), so the segment starts and
+    ends at rest. At constant speed the servo's fed-forward lead (kv/kp x speed, 0.1 s) was
+    dropped at once at the last waypoint and the arm overshot by about that: 1 cm into the
+    table at the end of the descent, the fingertip then pressing the cloth into it. Eased, the
+    peak speed is 1.5 times the nominal one, still within 0.75 of the joint limits."""
     nominal = length_m / speed_m_s / (len(qs) - 1)
     steps = np.abs(np.diff(qs, axis=0)) / (fraction * JOINT_SPEED_LIMITS)
-    return np.concatenate([[0.0], np.cumsum(np.maximum(steps.max(axis=1), nominal))])
+    times = np.concatenate([[0.0], np.cumsum(np.maximum(steps.max(axis=1), nominal))])
+    duration = times[-1]
+    # the time at which smoothstep(t / duration) reaches each waypoint's share of the path
+    share = np.clip(times / duration, 0.0, 1.0)
+    eased = 0.5 - np.sin(np.arcsin(1.0 - 2.0 * share) / 3.0)
+    eased[0], eased[-1] = 0.0, 1.0
+    return eased * duration
 
 
 def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,

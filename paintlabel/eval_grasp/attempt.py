@@ -66,14 +66,17 @@ class Segmentation:
 
 
 def execution_settings(pinch: str):
-    """The grasp as evaluated (its reliability measured by bench/bench_pinch.py): started
-    above the pre-slide pose (the arm's free move from its park pose touches nothing), 4 cm
-    above it, descending at 10 cm/s, sliding at 5 cm/s, closing as sim_robot's modes do,
-    lifting 30 cm at 25 cm/s, 0.1 s settling after each move, held 0.3 s before judging."""
+    """The grasp as evaluated (its reliability measured by bench/bench_pinch.py and
+    bench/bench_pinch_perturb.py): started above the pre-slide pose (the arm's free move from
+    its park pose touches nothing), 4 cm above it, descending at 5 cm/s, sliding at 5 cm/s,
+    closing as sim_robot's modes do, lifting 30 cm at 25 cm/s (each Cartesian move eased to
+    rest), 0.1 s settling after each move, held 0.3 s before judging. Descending at 10 cm/s
+    the servos were still up to 8 mm off the plan 0.1 s after the descent on 3 of 10 dropped
+    cloths (the arm then reported blocked)."""
     from sim_robot.grasp_settings import ATTACHED, FRICTION
 
     base = FRICTION if pinch == "friction" else ATTACHED
-    return replace(base, start_from_park=False, approach_height_m=0.04, descend_speed_m_s=0.10,
+    return replace(base, start_from_park=False, approach_height_m=0.04, descend_speed_m_s=0.05,
                    slide_speed_m_s=0.05, lift_speed_m_s=0.25, settle_s=0.1, hold_s=0.3)
 
 
