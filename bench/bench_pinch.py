@@ -21,7 +21,14 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np  # noqa: E402
-from pinch_grasps import GRASPS, grasp_indices, grasp_of, place, verdict_of  # noqa: E402
+from pinch_grasps import (  # noqa: E402
+    GRASPS,
+    grasp_indices,
+    grasp_of,
+    judged_facts,
+    place,
+    verdict_of,
+)
 
 
 def run(mode: str, vertices: int, indices: list[int]) -> None:
@@ -43,7 +50,7 @@ def run(mode: str, vertices: int, indices: list[int]) -> None:
         outcome = execute_grasp(world.scene, world.arm, grasp, settings)
         walls.append(time.perf_counter() - started)
         simulated.append(outcome.simulated_s)
-        verdict = verdict_of(world, outcome, chosen_uv)
+        verdict = verdict_of(judged_facts(outcome, chosen_uv), vertices, world.scene.vertex_uv)
         lifted += outcome.held
         succeeded += verdict.success
         print(f"{mode:8s} #{index:2d} edge {edge_deg:3d} deg, {offset * 100:+5.1f} cm, "

@@ -24,7 +24,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from pinch_grasps import GRASPS, Aim, grasp_indices, grasp_of, place, verdict_of  # noqa: E402,I001
+import numpy as np  # noqa: E402
+from pinch_grasps import (  # noqa: E402
+    GRASPS,
+    Aim,
+    grasp_indices,
+    grasp_of,
+    judged_facts,
+    place,
+    verdict_of,
+)
 
 PERTURBATIONS = {
     "as placed": Aim(),
@@ -63,22 +72,16 @@ def run_one(job: tuple[str, int, int, str]) -> dict:
     grasp, chosen_uv = grasp_of(world, GRASPS[index], aim)
     started = time.perf_counter()
     outcome = execute_grasp(world.scene, world.arm, grasp, execution_settings(mode))
-    verdict = verdict_of(world, outcome, chosen_uv)
-    from paintlabel.eval_grasp.attempt import held_points
-
-    held = held_points(outcome)
+    facts = judged_facts(outcome, chosen_uv)
+    verdict = verdict_of(facts, vertices, world.scene.vertex_uv)
+    # what the judge read is saved with the row, to judge again offline (--rejudge)
+    facts.update(pinched_uv=np.round(facts["pinched_uv"], 9).tolist(),
+                 pinched_local=np.round(facts["pinched_local"], 9).tolist())
     return {"mode": mode, "grasp": index, "perturbation": name, "aim": asdict(aim),
-            "status": outcome.status, "held_by": outcome.mode, "success": verdict.success,
-            "cause": verdict.cause, "detail": verdict.detail,
-            "opening_mm": round(outcome.opening_m * 1000, 3),
+            "held_by": outcome.mode, "success": verdict.success, "cause": verdict.cause,
+            "detail": verdict.detail, "opening_mm": round(outcome.opening_m * 1000, 3),
             "wall_s": round(time.perf_counter() - started, 2),
-            "simulated_s": round(outcome.simulated_s, 3),
-            # what the judge read, to judge again offline
-            "chosen_uv": [float(x) for x in chosen_uv],
-            "pinched_pad": [] if held is None else held.pad.tolist(),
-            "pinched_uv": [] if held is None else held.uv.round(9).tolist(),
-            "pinched_local": [] if held is None else held.local.round(9).tolist(),
-            "between_vertices": [int(v) for v in outcome.between]}
+            "simulated_s": round(outcome.simulated_s, 3), **facts}
 
 
 def report(rows: list[dict]) -> dict:
@@ -113,25 +116,10 @@ def report(rows: list[dict]) -> dict:
 
 def rejudge(rows: list[dict], vertices: int) -> list[dict]:
     """The rows judged again by the current judge from what they saved (no simulation)."""
-    import numpy as np
-
-    from paintlabel.eval_grasp.attempt import HELD_STATUSES
-    from paintlabel.eval_grasp.judge import judge
-    from sim_robot.cloth import ClothConfig
-
-    cloth = ClothConfig(vertices=vertices)
     for row in rows:
-        pad = np.asarray(row["pinched_pad"], int)
-        uv, local = np.reshape(row["pinched_uv"], (-1, 2)), np.reshape(row["pinched_local"],
-                                                                         (-1, 3))
-        verdict = judge(found=True, reachable=row["status"] not in ("unreachable", "blocked"),
-                        stable=row["status"] != "unstable", lifted=row["status"] in HELD_STATUSES,
-                        task="edges", side_m=cloth.side_m, pinched_pos=uv[pad == 0],
-                        pinched_neg=uv[pad == 1], chosen_uv=np.asarray(row["chosen_uv"]),
-                        chosen_off_cloth_m=0.0, local_pos=local[pad == 0],
-                        local_neg=local[pad == 1],
-                        between_uv=cloth.vertex_uv()[np.asarray(row["between_vertices"], int)],
-                        status=row["status"])
+        facts = {"found": True, "task": "edges", "chosen_off_cloth_m": 0.0, "problem": None,
+                 **row}
+        verdict = verdict_of(facts, vertices)
         row.update(success=verdict.success, cause=verdict.cause, detail=verdict.detail)
     return rows
 

@@ -87,20 +87,25 @@ def place(world, aim: Aim = Aim()) -> None:
         perturb_cloth(world.scene, aim.state_noise_m, aim.noise_seed)
 
 
-def verdict_of(world, outcome, chosen_uv):
-    """The evaluation's own verdict (paintlabel.eval_grasp.attempt's rule) of a hand grasp."""
-    from paintlabel.eval_grasp.attempt import HELD_STATUSES, held_points
-    from paintlabel.eval_grasp.judge import judge
+def judged_facts(outcome, chosen_uv) -> dict:
+    """What the evaluation's judge reads of a hand grasp, as an attempts/2 row holds it (see
+    ``paintlabel.eval_grasp.attempt.verdict_of_row``): the grasp point is on the cloth."""
+    from paintlabel.eval_grasp.attempt import held_points
 
-    pinched = held_points(outcome)
-    empty = np.zeros((0, 2))
-    return judge(found=True, reachable=outcome.reached and outcome.status != "blocked",
-                 stable=outcome.status != "unstable", lifted=outcome.status in HELD_STATUSES,
-                 task="edges", side_m=world.config.cloth.side_m,
-                 pinched_pos=empty if pinched is None else pinched.on(0).uv,
-                 pinched_neg=empty if pinched is None else pinched.on(1).uv,
-                 local_pos=None if pinched is None else pinched.on(0).local,
-                 local_neg=None if pinched is None else pinched.on(1).local,
-                 chosen_uv=chosen_uv, chosen_off_cloth_m=0.0,
-                 between_uv=world.scene.vertex_uv[outcome.between], status=outcome.status,
-                 problem=outcome.instability)
+    held = held_points(outcome)
+    return {"found": True, "task": "edges", "status": outcome.status,
+            "problem": outcome.instability, "chosen_uv": [float(x) for x in chosen_uv],
+            "chosen_off_cloth_m": 0.0,
+            "pinched_pad": [] if held is None else held.pad.tolist(),
+            "pinched_uv": [] if held is None else held.uv.tolist(),
+            "pinched_local": [] if held is None else held.local.tolist(),
+            "between_vertices": [int(v) for v in outcome.between]}
+
+
+def verdict_of(facts: dict, vertices: int, vertex_uv: np.ndarray | None = None):
+    """The evaluation's own verdict of a hand grasp's ``facts`` (:func:`judged_facts`, or a
+    saved row of them) on the flat cloth of ``vertices`` per side."""
+    from paintlabel.eval_grasp.attempt import verdict_of_row
+    from paintlabel.eval_grasp.config import EvalGraspConfig
+
+    return verdict_of_row(facts, EvalGraspConfig(vertices=vertices), vertex_uv=vertex_uv)
