@@ -18,6 +18,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from paintlabel.errors import PaintlabelError
 from sim_robot.camera import COLOR_SIZE
 from sim_robot.config import SceneConfig
 from sim_robot.paint import Paint, label_texture, paint_classes, paint_texture
@@ -104,7 +105,7 @@ class ClothScene:
         self.material_ids = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, name)
                              for name in ("cloth", "label")}
         self.base_light = model.light_diffuse.copy()
-        self._perturb_m = float(os.environ.get(PERTURB_ENV) or 0.0)
+        self._perturb_m = perturbation_m()
         mujoco.mj_forward(model, self.data)
         self._warnings = self._warning_count()
 
@@ -186,6 +187,19 @@ class ClothScene:
         if np.abs(self.velocities()).max() > 20.0:
             return "cloth vertices moving faster than 20 m/s"
         return None
+
+
+def perturbation_m() -> float:
+    """``PERTURB_ENV``'s length in metres (0 when unset), or a clear error."""
+    text = os.environ.get(PERTURB_ENV) or "0"
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value < 1e-3:
+        raise PaintlabelError(f"{PERTURB_ENV} must be a length in metres from 0 to 1e-3 (e.g. "
+                              f"1e-9), not {text!r}")
+    return value
 
 
 def perturb_cloth(scene: ClothScene, scale_m: float, seed: int) -> None:

@@ -3,7 +3,9 @@ by seeded noise of the given size, the same for the same state, none where it is
 and the pads' touches, sampled over a window, count each place of the cloth once."""
 
 import numpy as np
+import pytest
 
+from paintlabel.errors import PaintlabelError
 from sim_robot.cloth import ClothConfig
 from sim_robot.pinch import PinchedPoints
 from sim_robot.scene import PERTURB_ENV, ClothScene, SceneConfig
@@ -51,3 +53,10 @@ def test_touches_sampled_over_a_window_count_each_place_once():
     assert union.pad.tolist() == [0, 1, 0, 1]
     np.testing.assert_array_equal(union.uv, [[0.0101, 0.0302], [0.0101, 0.0302],
                                              [0.0150, 0.0302], [0.2, 0.1]])
+
+
+@pytest.mark.parametrize("value", ["abc", "-1e-9", "0.5"])
+def test_a_bad_perturbation_setting_is_one_clear_error(monkeypatch, value):
+    monkeypatch.setenv(PERTURB_ENV, value)
+    with pytest.raises(PaintlabelError, match=f"{PERTURB_ENV} must be a length in metres"):
+        ClothScene(CONFIG)
