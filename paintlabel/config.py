@@ -113,14 +113,44 @@ def override(config: T, values: Mapping[str, Any]) -> T:
 
 
 def check_bounds(config: Any) -> None:
-    """Every bounded field of ``config`` (and of its nested configs) within its bounds; the
-    error names the command-line option (``--epochs must be at least 1 (got 0)``)."""
+    """Every field of ``config`` (and of its nested configs) within its bounds, and every
+    ``Literal`` field one of its words; the error names the command-line option
+    (``--epochs must be at least 1 (got 0)``, ``--task must be one of edges, corners``).
+    The one check of a config's settings: no stage writes its own ``if x not in (...)``."""
+    hints = get_type_hints(type(config))
     for field in dataclasses.fields(config):
         value = getattr(config, field.name)
         if dataclasses.is_dataclass(value) and not isinstance(value, type):
             check_bounds(value)
-        else:
-            _check_field(field, value, flag_of(field), None)
+            continue
+        _check_words(hints.get(field.name), value, flag_of(field))
+        _check_field(field, value, flag_of(field), None)
+
+
+def _check_words(hint: Any, value: Any, name: str) -> None:
+    """A ``Literal`` (or ``Literal | None``) field set in code, not through the loader."""
+    arms = get_args(hint) if get_origin(hint) in (typing.Union, types.UnionType) else (hint,)
+    if value is None and type(None) in arms:
+        return
+    words = [word for arm in arms if get_origin(arm) is Literal for word in get_args(arm)]
+    if words and (value not in words or isinstance(value, bool)):
+        raise PaintlabelError(f"{name} must be one of {', '.join(map(str, words))} "
+                              f"(got {value!r})")
+
+
+# settings that decide how a stage runs, not what it writes (a stage's outputs are
+# byte-identical for any worker count or engine, tested per stage): the pipeline's
+# fingerprint and eval-grasp's resume check leave them out
+RUN_ONLY = ("workers", "engine", "progress", "overwrite", "resume", "rrd", "loader_workers")
+
+
+def result_settings(config: Any, also: tuple[str, ...] = ()) -> dict:
+    """The settings that decide a stage's results, as plain JSON-ready data: the config
+    less :data:`RUN_ONLY` (and ``also``)."""
+    table = to_table(config)
+    for key in (*RUN_ONLY, *also):
+        table.pop(key, None)
+    return json.loads(json.dumps(table, sort_keys=True, default=str))
 
 
 def to_table(config: Any) -> dict:

@@ -7,7 +7,8 @@ from it and writes its own beside it::
     datasets/<name>/frames/<rec>/            extract
     datasets/<name>/labels/                  label (label --preview: labels-preview/)
     datasets/<name>/runs/<run>/              train
-    datasets/<name>/eval/<run>/              eval-grasp
+    datasets/<name>/predict/                 predict
+    datasets/<name>/eval/<segmenter>-<task>/ eval-grasp
 
 Every ``--out`` overrides these. The built-in default workspace is ``datasets/sim``, the
 simulated painted cloth.
@@ -25,9 +26,6 @@ DEFAULT_WORKSPACE = DATASETS_ROOT / "sim"
 RECORDINGS, FRAMES, LABELS, PREVIEW, RUNS, EVAL = ("recordings", "frames", "labels",
                                                    "labels-preview", "runs", "eval")
 
-DEFAULT_RECORDING = DEFAULT_WORKSPACE / RECORDINGS / "sim.mkv"
-DEFAULT_FRAMES = DEFAULT_WORKSPACE / FRAMES
-DEFAULT_LABELS = DEFAULT_WORKSPACE / LABELS
 
 
 def workspace_of_recording(recording: Path) -> Path:
@@ -43,7 +41,7 @@ def workspace_of_recording(recording: Path) -> Path:
 def frames_dir(recording: Path, name: str) -> Path:
     """Where ``extract`` writes a recording's frames: ``<workspace>/frames/<name>`` (``name``
     is the recording id: the file stem, or ``--name``)."""
-    return workspace_of_recording(recording) / FRAMES / name
+    return frames_in(workspace_of_recording(recording), name)
 
 
 def workspace_of_frames(frames: list[Path]) -> Path:
@@ -65,20 +63,45 @@ def workspace_of_frames(frames: list[Path]) -> Path:
 
 def labels_dir(frames: list[Path]) -> Path:
     """``<workspace>/labels`` when every input lies in ``<workspace>/frames``."""
-    return workspace_of_frames(frames) / LABELS
+    return labels_in(workspace_of_frames(frames))
 
 
 def preview_dir(frames: list[Path]) -> Path:
     """``<workspace>/labels-preview``, where ``label --preview`` writes its overlays."""
-    return workspace_of_frames(frames) / PREVIEW
+    return labels_in(workspace_of_frames(frames), preview=True)
 
 
 def run_dir(dataset: Path, run: str) -> Path:
     """``<workspace>/runs/<run>`` beside a dataset in ``<workspace>/labels``."""
-    return Path(dataset).parent / RUNS / run
+    return run_in(Path(dataset).parent, run)
 
 
-def eval_dir(run: Path) -> Path:
-    """``<workspace>/eval/<run name>`` for a run folder in ``<workspace>/runs/``."""
-    run = Path(run)
-    return run.parent.parent / EVAL / run.name
+# -- each stage's output in a given workspace (the pipeline's layout, and each stage's own
+# default once its workspace is known); ``name`` is the output's own name --------------------
+def recording_in(workspace: Path, name: str = "sim") -> Path:
+    return Path(workspace) / RECORDINGS / f"{name}.mkv"
+
+
+def frames_in(workspace: Path, recording: str) -> Path:
+    return Path(workspace) / FRAMES / recording
+
+
+def labels_in(workspace: Path, preview: bool = False) -> Path:
+    return Path(workspace) / (PREVIEW if preview else LABELS)
+
+
+def run_in(workspace: Path, run: str) -> Path:
+    return Path(workspace) / RUNS / run
+
+
+def predict_in(workspace: Path, name: str = "predict") -> Path:
+    return Path(workspace) / name
+
+
+def eval_in(workspace: Path, name: str) -> Path:
+    return Path(workspace) / EVAL / name
+
+
+DEFAULT_RECORDING = recording_in(DEFAULT_WORKSPACE)
+DEFAULT_FRAMES = DEFAULT_WORKSPACE / FRAMES
+DEFAULT_LABELS = labels_in(DEFAULT_WORKSPACE)

@@ -38,25 +38,18 @@ def _root(
 
 
 def _register() -> None:
-    from paintlabel.cli import (
-        eval_grasp_cmd,
-        extract_cmd,
-        grasp_cmd,
-        label_cmd,
-        run_cmd,
-        simulate_cmd,
-        train_cmd,
-        view_cmd,
-    )
+    """One command per stage of the registry (paintlabel/stages.py), then the commands that
+    act on stages' outputs rather than being one (export, run, view)."""
+    from paintlabel.cli.run_cmd import run_command
+    from paintlabel.cli.train_cmd import export_command
+    from paintlabel.cli.view_cmd import view_command
+    from paintlabel.stages import STAGES
 
-    simulate_cmd.register(app)
-    extract_cmd.register(app)
-    label_cmd.register(app)
-    grasp_cmd.register(app)
-    train_cmd.register(app)
-    eval_grasp_cmd.register(app)
-    run_cmd.register(app)
-    view_cmd.register(app)
+    for stage in STAGES:
+        app.command(stage.name)(stage.command())
+    app.command("export")(export_command)
+    app.command("run")(run_command)
+    app.command("view")(view_command)
 
 
 _register()

@@ -13,10 +13,6 @@ from paintlabel.eval_grasp.config import EvalGraspConfig
 _DEFAULT = EvalGraspConfig()
 
 
-def register(app: typer.Typer) -> None:
-    app.command("eval-grasp")(eval_grasp_command)
-
-
 def eval_grasp_command(
     ctx: typer.Context,
     segmenter: str = typer.Option(

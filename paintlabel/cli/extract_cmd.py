@@ -12,10 +12,6 @@ from paintlabel.extract.config import ExtractConfig
 _DEFAULT = ExtractConfig()
 
 
-def register(app: typer.Typer) -> None:
-    app.command("extract")(extract_command)
-
-
 def extract_command(
     ctx: typer.Context,
     recording: Path | None = typer.Argument(

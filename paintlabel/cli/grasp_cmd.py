@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Literal
 
@@ -12,10 +11,6 @@ from paintlabel.cli.options import CONFIG_OPTION, layered
 from paintlabel.grasp.config import GraspConfig
 
 _DEFAULT = GraspConfig()
-
-
-def register(app: typer.Typer) -> None:
-    app.command("grasp")(grasp_command)
 
 
 def grasp_command(
@@ -40,22 +35,6 @@ def grasp_command(
     """Run a grasp method on one labelled capture (ground-truth masks stand in for the
     network) and draw the paper's Fig. 1-style overlay beside the uncertainty map; prints the
     grasp as JSON (with world-frame poses when the dataset knows the camera's pose)."""
-    from paintlabel.grasp import run_method
-    from paintlabel.grasp.dataset import read_capture
-    from paintlabel.grasp.figure import grasp_figure
-    from paintlabel.io.atomic import atomic_write_bytes
-    from paintlabel.io.png import encode_png
+    from paintlabel.grasp.stage import run
 
-    config = layered(GraspConfig, ctx, config_file)
-    config.validate()
-    capture = read_capture(config.dataset, config.split, config.index)
-    grasp = run_method(config.method, capture.observation, task=config.task, seed=config.seed)
-    figure = grasp_figure(capture.observation, grasp)
-    atomic_write_bytes(config.out, encode_png(figure))
-    if config.rrd is not None:
-        from paintlabel.grasp.rerun_grasp import log_grasp
-
-        log_grasp(config.rrd, capture, grasp)
-    body = {"recording": capture.recording, "capture_index": capture.capture_index,
-            "split": config.split, "index": config.index, **grasp.to_dict()}
-    typer.echo(json.dumps(body))
+    typer.echo(run(layered(GraspConfig, ctx, config_file)).line())

@@ -16,10 +16,6 @@ _NESTED = {"block_seconds": "split.block_seconds", "guard_seconds": "split.guard
            "seed": "split.seed"}
 
 
-def register(app: typer.Typer) -> None:
-    app.command("label")(label_command)
-
-
 def label_command(
     ctx: typer.Context,
     frames: list[Path] | None = typer.Argument(

@@ -10,10 +10,6 @@ import typer
 from paintlabel.errors import PaintlabelError
 
 
-def register(app: typer.Typer) -> None:
-    app.command("run")(run_command)
-
-
 def parse_sets(items: list[str]) -> dict[str, dict]:
     """``["label.split.seed=7", "extract.recording=a.mkv"]`` -> per stage, its keys (values
     read as TOML — numbers, booleans, quoted strings, lists — or else as plain text; an

@@ -13,10 +13,6 @@ from paintlabel.simulate.config import SimulateConfig
 _DEFAULT = SimulateConfig()
 
 
-def register(app: typer.Typer) -> None:
-    app.command("simulate")(simulate_command)
-
-
 def simulate_command(
     ctx: typer.Context,
     out: Path = typer.Option(_DEFAULT.out, "--out", "-o",

@@ -12,10 +12,6 @@ from paintlabel.view.stage import ViewConfig
 _DEFAULT = ViewConfig()
 
 
-def register(app: typer.Typer) -> None:
-    app.command("view")(view_command)
-
-
 def view_command(
     ctx: typer.Context,
     path: Path | None = typer.Argument(

@@ -9,7 +9,7 @@ from typing import Literal
 
 from paintlabel.config import check_bounds, require_ray, setting
 from paintlabel.errors import PaintlabelError
-from paintlabel.workspace import DEFAULT_WORKSPACE, EVAL
+from paintlabel.workspace import DEFAULT_WORKSPACE, eval_in
 
 ORACLE, SHIPPED = "oracle", "shipped"
 # the paper's cloth: what the shipped segmenter was trained on (paintlabel simulate defaults)
@@ -64,11 +64,15 @@ class EvalGraspConfig:
 
     @property
     def out_dir(self) -> Path:
-        if self.out is not None:
-            return Path(self.out)
-        name = Path(self.segmenter).name if self.segmenter not in (ORACLE, SHIPPED) \
+        """``out``, else ``datasets/sim/eval/<segmenter>-<task>``."""
+        return Path(self.out) if self.out is not None else self.out_in(DEFAULT_WORKSPACE)
+
+    def out_in(self, workspace_dir: Path, table: str | None = None) -> Path:
+        """Its folder in a workspace: ``eval/<segmenter>-<task>`` (a segmenter folder: its
+        name; a pipeline table named other than ``eval-grasp``: ``eval/<table>``)."""
+        segmenter = Path(self.segmenter).name if self.segmenter not in (ORACLE, SHIPPED) \
             else self.segmenter
-        return DEFAULT_WORKSPACE / EVAL / f"{name}-{self.task}"
+        return eval_in(workspace_dir, table or f"{segmenter}-{self.task}")
 
     def method_list(self) -> list[str]:
         from paintlabel.grasp.registry import METHODS, method_names
@@ -91,14 +95,8 @@ class EvalGraspConfig:
     def validate(self) -> None:
         """One clear line for the first nonsense setting; nothing has been written yet."""
         check_bounds(self)
-        if self.task not in ("edges", "corners"):
-            raise PaintlabelError(f"--task must be edges or corners (got {self.task!r})")
-        if self.engine not in ("processes", "ray"):
-            raise PaintlabelError(f"--engine must be processes or ray (got {self.engine!r})")
         if self.engine == "ray":  # found missing here, not after a progress bar or output
             require_ray("ray.util")
-        if self.pinch not in ("friction", "attached"):
-            raise PaintlabelError(f"--pinch must be friction or attached (got {self.pinch!r})")
         if self.resume and self.overwrite:
             raise PaintlabelError("--resume and --overwrite exclude each other")
         self.method_list()
@@ -131,9 +129,7 @@ class EvalGraspConfig:
     def fingerprint(self) -> dict:
         """What decides the attempts' results: a resumed run must match it (workers, engine,
         rrd, progress and the output flags do not change a result)."""
-        from paintlabel.config import to_table
+        from paintlabel.config import result_settings
 
-        table = to_table(self)
-        for key in ("workers", "engine", "out", "rrd", "resume", "overwrite", "progress"):
-            table.pop(key, None)
-        return table
+        # the output folder is where the results go, not what they are
+        return result_settings(self, also=("out",))

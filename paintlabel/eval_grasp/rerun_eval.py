@@ -19,7 +19,7 @@ import numpy as np
 
 from paintlabel.grasp.rerun_grasp import GraspImages, grasp_views
 from paintlabel.overlay import MAGENTA, annotation_classes, class_ids
-from paintlabel.view.layout import Bounds, Layout, View, column, row, tabs
+from paintlabel.rerun.layout import Bounds, Layout, View, column, row, tabs
 
 SIM_TIME = "sim_time"
 CLOTH_RGB = (236, 236, 232)
@@ -43,7 +43,7 @@ def eval_layout(methods: list[str], bounds: Bounds | None = None) -> Layout:
 
 class AttemptLogger:
     def __init__(self, path: Path, unit, config):
-        from paintlabel.rerun_log import RerunLog
+        from paintlabel.rerun.log import RerunLog
 
         self.log = RerunLog(path, application_id="paintlabel-eval-grasp",
                             recording_id=f"eval-{config.seed}-{unit.name}")

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from paintlabel.view.layout import Layout, View, column
+from paintlabel.rerun.layout import Layout, View, column
 
 ATTEMPT_TIMELINE = "attempt"
 # one color per method, apart from the class palette's blue, yellow, green and orange
@@ -23,7 +23,7 @@ def summary_layout() -> Layout:
 def log_attempts(attempts: Path, out: Path, selection) -> None:
     import pyarrow.parquet as pq
 
-    from paintlabel.rerun_log import RerunLog
+    from paintlabel.rerun.log import RerunLog
 
     columns = ["method", "trial", "attempt", "success", "cause", "detail"]
     rows = sorted(pq.read_table(attempts, columns=columns).to_pylist(),

@@ -182,3 +182,7 @@ def _progress(config: EvalGraspConfig, total: int, done: int):
 
     return tqdm(total=total, initial=done, unit="attempt", desc="eval-grasp",
                 disable=not config.progress, dynamic_ncols=True)
+
+
+# the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary
+run = eval_grasp

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from paintlabel import workspace
 from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from schemas.parquet import DEFAULT_ROW_GROUP_ROWS, DEFAULT_SHARD_BYTES
@@ -39,3 +40,18 @@ class ExtractConfig:
     @property
     def recording_name(self) -> str:
         return self.name or Path(self.recording).stem
+
+    @property
+    def out_dir(self) -> Path:
+        """``out``, else ``<workspace>/frames/<name>`` of the recording's workspace."""
+        if self.out is not None:
+            return Path(self.out)
+        return workspace.frames_dir(Path(self.recording), self.recording_name)
+
+    def out_in(self, workspace_dir: Path, table: str | None = None) -> Path:
+        """The frames' place in a pipeline's workspace: named after the recording id (the
+        table's name does not matter: several extract tables read several recordings)."""
+        if self.recording is None:
+            raise PaintlabelError("extract has no recording: give 'recording' in its table "
+                                  "(or --set), or add a simulate stage")
+        return workspace.frames_in(workspace_dir, self.recording_name)

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from paintlabel.calibration.model import DeviceCalibration
-from paintlabel.rerun_log import CAPTURE_TIMELINE, RerunLog
-from paintlabel.view.cameras import eye_over, log_kinect_cameras
-from paintlabel.view.layout import Layout, View, column, row, table_depth_range
+from paintlabel.rerun.cameras import eye_over, log_kinect_cameras
+from paintlabel.rerun.layout import Layout, View, column, row, table_depth_range
+from paintlabel.rerun.log import CAPTURE_TIMELINE, RerunLog
 
 COLOR = "world/color/image"
 DEPTH = "world/depth/image"

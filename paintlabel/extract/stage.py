@@ -12,7 +12,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from paintlabel import __version__, workspace
+from paintlabel import __version__
 from paintlabel.calibration import DeviceCalibration, parse_calibration
 from paintlabel.errors import CalibrationError, PaintlabelError, RecordingError
 from paintlabel.extract.config import ExtractConfig
@@ -70,8 +70,7 @@ def extract(config: ExtractConfig) -> ExtractSummary:
     """Run the stage; raises PaintlabelError (one line) for bad input or output."""
     config.validate()
     name = config.recording_name
-    out = Path(config.out) if config.out is not None else workspace.frames_dir(
-        Path(config.recording), name)
+    out = config.out_dir
     check_output_dir(out, config.overwrite)
     started = time.perf_counter()
     with open_recording(config.recording) as recording:
@@ -280,3 +279,7 @@ def _log_capture(rerun, encoded: EncodedCapture, color_format: str | None) -> No
     rerun.capture(row["capture_index"], row["depth_timestamp_us"] or row["color_timestamp_us"],
                   color, "image/jpeg" if color_format == "MJPG" else "image/png",
                   encoded.depth)
+
+
+# the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary
+run = extract

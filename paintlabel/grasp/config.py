@@ -30,8 +30,6 @@ class GraspConfig:
         if self.method not in METHODS:
             raise PaintlabelError(f"unknown --method {self.method!r} (known: "
                                   f"{', '.join(METHODS)})")
-        if self.task not in ("edges", "corners"):
-            raise PaintlabelError(f"--task must be edges or corners (got {self.task!r})")
         method = METHODS[self.method]
         if self.task not in method.tasks:
             # the Harris baselines find corners only; silently finding nothing would mislead

@@ -17,8 +17,7 @@ import numpy as np
 
 from paintlabel.grasp.figure import region_mask, score_map
 from paintlabel.overlay import MAGENTA, annotation_classes, class_ids, heat_map
-from paintlabel.rerun_log import CAPTURE_TIMELINE
-from paintlabel.view.layout import (
+from paintlabel.rerun.layout import (
     Bounds,
     Layout,
     View,
@@ -28,6 +27,7 @@ from paintlabel.view.layout import (
     table_depth_range,
     union_bounds,
 )
+from paintlabel.rerun.log import CAPTURE_TIMELINE
 
 ARROW_PX = 40.0
 
@@ -91,7 +91,7 @@ def grasp_layout(bounds: Bounds | None) -> Layout:
 
 def log_grasp(path: Path, capture, grasp) -> None:
     """``paintlabel grasp --rrd``: one capture and the grasp chosen on it."""
-    from paintlabel.rerun_log import RerunLog
+    from paintlabel.rerun.log import RerunLog
 
     observation = capture.observation
     with RerunLog(path, application_id="paintlabel-grasp",

@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from paintlabel import workspace
 from paintlabel.config import check_bounds, require_ray, setting
-from paintlabel.errors import PaintlabelError
 from paintlabel.label.splits import SplitRule
 from schemas.parquet import DEFAULT_ROW_GROUP_ROWS, DEFAULT_SHARD_BYTES
 
@@ -30,10 +30,13 @@ class LabelConfig:
     row_group_rows: int = setting(DEFAULT_ROW_GROUP_ROWS, ge=1)
     progress: bool = True
 
+    def out_in(self, workspace_dir: Path, table: str | None = None) -> Path:
+        """The dataset's place in a pipeline's workspace: ``labels`` (``labels-preview`` for
+        a preview), whatever the table is called."""
+        return workspace.labels_in(workspace_dir, preview=bool(self.preview))
+
     def validate(self) -> None:
         self.split.validate()
         check_bounds(self)
-        if self.engine not in ("local", "ray"):
-            raise PaintlabelError(f"--engine must be local or ray (got {self.engine!r})")
         if self.engine == "ray":  # found missing here, not after a progress bar or output
             require_ray("ray.data")

@@ -25,9 +25,8 @@ from paintlabel.io.png import decode_png
 from paintlabel.label.capture import LabeledCapture, recording_calibration
 from paintlabel.label.sources import FrameSource
 from paintlabel.overlay import annotation_classes, class_color, class_ids
-from paintlabel.rerun_log import CAPTURE_TIMELINE
-from paintlabel.view.cameras import FRUSTUM_M, depth_points, eye_over, space_of
-from paintlabel.view.layout import (
+from paintlabel.rerun.cameras import FRUSTUM_M, depth_points, eye_over, space_of
+from paintlabel.rerun.layout import (
     Bounds,
     Layout,
     Vec3,
@@ -39,6 +38,7 @@ from paintlabel.view.layout import (
     tabs,
     union_bounds,
 )
+from paintlabel.rerun.log import CAPTURE_TIMELINE
 from schemas.labels import MASK_CLASSES
 
 CLOUD_EVERY = 2  # every second pixel of the labelled depth in 3-D: a quarter of the points
@@ -99,7 +99,7 @@ class LabelRerun:
 
     def __init__(self, path: Path, cameras: dict[str, tuple[Intrinsics, int, object]],
                  guard_seconds: float = 0.0):
-        from paintlabel.rerun_log import RerunLog
+        from paintlabel.rerun.log import RerunLog
 
         self.log_ = RerunLog(path, application_id="paintlabel-label", recording_id="label")
         self.log_.annotation_context("/", annotation_classes())

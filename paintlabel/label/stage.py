@@ -162,3 +162,7 @@ def _warnings(stats: LabelStats) -> list[str]:
             warnings.append(f"the {split} split is empty: the recordings are shorter than six "
                             "blocks; use a smaller --block-seconds")
     return warnings
+
+
+# the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary
+run = label

@@ -1,62 +1,30 @@
-"""The stages a pipeline can chain, each as its own config dataclass and stage function.
+"""The stages a pipeline can chain: the registry's (:mod:`paintlabel.stages`) pipeline stages.
 
-A stage kind knows three things the runner needs: its settings (the stage's own config class,
-read with the one config loader, so a pipeline table *is* that stage's ``--config`` file), where
-its inputs and outputs lie (the workspace layout of docs/workspace.md unless the table says
-otherwise; ``"stage:NAME"`` names another stage's output), and how to run it so that a rerun
-after a crash replaces what a killed run left (``overwrite``; ``resume`` where the stage can).
+A stage kind knows what the runner needs: its settings (the stage's own config class, read
+with the one config loader, so a pipeline table *is* that stage's ``--config`` file), where
+its inputs and outputs lie (the workspace layout of docs/workspace.md — each config's
+``out_in`` — unless the table says otherwise; ``"stage:NAME"`` names another stage's output),
+and how to run it so that a rerun after a crash replaces what a killed run left
+(``overwrite``; ``resume`` where the stage can).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from paintlabel.config import RUN_ONLY, result_settings
 from paintlabel.errors import PaintlabelError
+from paintlabel.stages import STAGES
+from paintlabel.stages import Stage as Kind
 
 REFERENCE = "stage:"
-# settings that decide how a stage runs, not what it writes (outputs are byte-identical for
-# any worker count or engine; tested per stage): a change of them does not re-run a stage
-VOLATILE = ("workers", "engine", "progress", "overwrite", "resume", "rrd", "loader_workers")
+# settings that decide how a stage runs, not what it writes: a change of them re-runs nothing
+VOLATILE = RUN_ONLY
 
-
-@dataclass(frozen=True)
-class Kind:
-    name: str
-    config: Callable[[], type]  # the config dataclass (imported lazily)
-    inputs: tuple[str, ...]  # fields holding input paths (a path or a list of paths)
-    output: str  # the field holding the output path
-    run: Callable[[Any], str]  # config -> the stage's one-line summary
-    base: Callable[[dict], Any] | None = None  # table -> the config the table is laid over
-    resumable: bool = False  # reruns with resume=True when its output says it can
-
-
-def _simulate(config) -> str:
-    from paintlabel.simulate import simulate
-
-    return simulate(config).line()
-
-
-def _extract(config) -> str:
-    from paintlabel.extract import extract
-
-    return extract(config).line()
-
-
-def _label(config) -> str:
-    from paintlabel.label import label
-
-    return label(config).line()
-
-
-def _train(config) -> str:
-    from paintlabel.train.loop import train
-
-    return train(config).line()
+KINDS: dict[str, Kind] = {stage.name: stage for stage in STAGES if stage.pipeline}
 
 
 def train_under_torchrun(config, processes: int) -> str:
@@ -82,60 +50,9 @@ def train_under_torchrun(config, processes: int) -> str:
     return f"{lines[-1] if lines else 'trained'} ({processes} processes under torchrun)"
 
 
-def _train_base(table: dict):
-    from paintlabel.train import preset_config
-
-    return preset_config(str(table.get("preset", "cpu")))
-
-
-def _predict(config) -> str:
-    from paintlabel.predict.stage import predict
-
-    return predict(config).line()
-
-
-def _eval_grasp(config) -> str:
-    from paintlabel.eval_grasp.stage import eval_grasp
-
-    summary = eval_grasp(config)
-    return summary.line()
-
-
-def _config(module: str, name: str) -> Callable[[], type]:
-    def load() -> type:
-        return getattr(__import__(module, fromlist=[name]), name)
-
-    return load
-
-
-KINDS: dict[str, Kind] = {kind.name: kind for kind in (
-    Kind("simulate", _config("paintlabel.simulate.config", "SimulateConfig"), (), "out",
-         _simulate),
-    Kind("extract", _config("paintlabel.extract.config", "ExtractConfig"), ("recording",), "out",
-         _extract),
-    Kind("label", _config("paintlabel.label.config", "LabelConfig"), ("frames",), "out", _label),
-    Kind("train", _config("paintlabel.train.config", "TrainConfig"), ("dataset",), "out", _train,
-         base=_train_base),
-    Kind("predict", _config("paintlabel.predict.config", "PredictConfig"), ("source", "model"),
-         "out", _predict),
-    Kind("eval-grasp", _config("paintlabel.eval_grasp.config", "EvalGraspConfig"),
-         ("segmenter",), "out", _eval_grasp, resumable=True),
-)}
-
-
-def default_output(kind: str, stage: str, workspace: Path, config) -> Path:
+def default_output(kind: Kind, stage: str, workspace: Path, config) -> Path:
     """Where a stage writes in the workspace unless its table says otherwise."""
-    if kind == "simulate":
-        return workspace / "recordings" / f"{'sim' if stage == 'simulate' else stage}.mkv"
-    if kind == "extract":
-        return workspace / "frames" / Path(config.recording).stem
-    if kind == "label":
-        return workspace / ("labels-preview" if config.preview else "labels")
-    if kind == "train":
-        return workspace / "runs" / (config.preset if stage == "train" else stage)
-    if kind == "predict":
-        return workspace / ("predict" if stage == "predict" else stage)
-    return workspace / "eval" / (stage if stage != "eval-grasp" else f"{config.task}")
+    return kind.default_out(workspace, stage, config)
 
 
 def paths_of(value) -> list[Path]:
@@ -154,12 +71,7 @@ def paths_of(value) -> list[Path]:
 
 def settings_of(config) -> dict:
     """The settings that decide a stage's outputs, as plain JSON-ready data."""
-    from paintlabel.config import to_table
-
-    table = to_table(config)
-    for key in VOLATILE:
-        table.pop(key, None)
-    return json.loads(json.dumps(table, sort_keys=True, default=str))
+    return result_settings(config)
 
 
 def for_rerun(kind: Kind, config, resume: bool):

@@ -108,6 +108,8 @@ def run_pipeline(pipeline: Pipeline, *, until: str | None = None, force: tuple[s
     stages = pipeline.stages
     if until is not None:
         stages = stages[:[s.name for s in stages].index(until) + 1]
+    for stage in stages:  # a missing extra is one line before anything runs, not mid-pipeline
+        stage.kind.check_needs()
     lock = Lock(pipeline.workspace)
     summary = RunSummary()
     pending: set[str] = set()  # dry run: stages that would run (their outputs may change)
@@ -132,7 +134,7 @@ def run_pipeline(pipeline: Pipeline, *, until: str | None = None, force: tuple[s
             if stage.torchrun > 1:
                 line = train_under_torchrun(config, stage.torchrun)
             else:
-                line = stage.kind.run(config)
+                line = stage.kind.run(config).line()
             lock.stages[stage.name] = {"fingerprint": fingerprint(stage, lock.cache),
                                        "output": str(stage.output),
                                        "output_digest": lock.cache.path(stage.output),

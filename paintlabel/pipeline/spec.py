@@ -134,11 +134,11 @@ class _Resolver:
                 if implicit is not None:
                     table[key] = implicit
         cls = kind.config()
-        base = kind.base(table) if kind.base else cls()
+        base = kind.base_config(table)
         config = from_table(cls, table, self.path, base, prefix=f"{name}.")
         if kind.output not in table:
             config = dataclasses.replace(config, **{kind.output: default_output(
-                kind.name, name, self.workspace, config)})
+                kind, name, self.workspace, config)})
         inputs = [(key, p) for key in kind.inputs for p in paths_of(getattr(config, key))]
         stage = Stage(name, kind, config, inputs, Path(getattr(config, kind.output)), upstream,
                       torchrun)

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from paintlabel import workspace
+from paintlabel.config import check_bounds
 from paintlabel.errors import PaintlabelError
 
 
@@ -21,10 +23,13 @@ class PredictConfig:
     rrd: Path | None = None
     progress: bool = True
 
+    def out_in(self, workspace_dir: Path, table: str | None = None) -> Path:
+        """Its folder in a pipeline's workspace: ``predict`` (or the table's name)."""
+        return workspace.predict_in(workspace_dir, table or "predict")
+
     def validate(self) -> None:
         for key, what in (("source", "INPUT argument"), ("out", "--out option")):
             if getattr(self, key) is None:
                 raise PaintlabelError(f"no {key} given (the {what}, or {key!r} in the "
                                       "--config file)")
-        if self.device not in ("cpu", "cuda"):
-            raise PaintlabelError(f"--device must be cpu or cuda (got {self.device!r})")
+        check_bounds(self)

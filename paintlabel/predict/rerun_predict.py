@@ -17,8 +17,8 @@ import numpy as np
 
 from paintlabel.grasp.rerun_grasp import GraspImages, grasp_text
 from paintlabel.overlay import annotation_classes
-from paintlabel.rerun_log import CAPTURE_TIMELINE
-from paintlabel.view.layout import Bounds, Layout, View, column, row
+from paintlabel.rerun.layout import Bounds, Layout, View, column, row
+from paintlabel.rerun.log import CAPTURE_TIMELINE
 from schemas.labels import MASK_CLASSES
 
 
@@ -41,7 +41,7 @@ def log_probabilities(log, maps) -> None:
 
 class PredictRerun:
     def __init__(self, path: Path):
-        from paintlabel.rerun_log import RerunLog
+        from paintlabel.rerun.log import RerunLog
 
         self.log = RerunLog(path, application_id="paintlabel-predict", recording_id="predict")
         self.log.annotation_context("/", annotation_classes())

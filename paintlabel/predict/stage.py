@@ -173,3 +173,7 @@ def predict(config: PredictConfig) -> PredictSummary:
         rerun.close()
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+# the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary
+run = predict

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+from paintlabel import workspace as workspace_paths
 from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from paintlabel.k4a.modes import SUPPORTED_FPS
@@ -59,15 +60,16 @@ class SimulateConfig:
     def truth_path(self) -> Path:
         return Path(self.out).with_suffix(".truth.parquet")
 
+    def out_in(self, workspace: Path, table: str | None = None) -> Path:
+        """The recording's place in ``workspace``: ``recordings/sim.mkv`` (a pipeline table
+        named other than ``simulate``: ``recordings/<table>.mkv``)."""
+        return workspace_paths.recording_in(workspace, table or "sim")
+
     def validate(self) -> None:
         """One clear line for the first nonsense setting; nothing has been simulated yet."""
         check_bounds(self)
         if self.fps not in SUPPORTED_FPS:
             raise PaintlabelError(f"--fps {self.fps} is not an Azure Kinect rate (5, 15 or 30)")
-        if self.keep not in ("all", "on_table"):
-            raise PaintlabelError(f"--keep must be all or on_table (got {self.keep!r})")
-        if self.paint not in ("paper", "none"):
-            raise PaintlabelError(f"--paint must be paper or none (got {self.paint!r})")
         parse_color(self.cloth_color)
         problems = self.scene_config().validate()
         if problems:

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from paintlabel.rerun_log import CAPTURE_TIMELINE, RerunLog
-from paintlabel.view.cameras import FRUSTUM_M
-from paintlabel.view.layout import Layout, View, column, projected_bounds, row
+from paintlabel.rerun.cameras import FRUSTUM_M
+from paintlabel.rerun.layout import Layout, View, column, projected_bounds, row
+from paintlabel.rerun.log import CAPTURE_TIMELINE, RerunLog
 
 
 def simulation_layout(scene_config) -> Layout:

@@ -254,3 +254,7 @@ def _open_rerun(config: SimulateConfig, scene):
     from paintlabel.simulate.rerun_scene import SimulationRerun
 
     return SimulationRerun(config.rrd, scene, config.seed)
+
+
+# the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary
+run = simulate

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from paintlabel import workspace
 from paintlabel.config import check_bounds, from_table, setting, to_table
 from paintlabel.errors import PaintlabelError
 from paintlabel.workspace import DEFAULT_LABELS
@@ -36,8 +37,6 @@ class Preprocess:
 
     def validate(self) -> None:
         check_bounds(self)
-        if self.normalize not in ("minmax", "height"):
-            raise PaintlabelError(f"normalize must be minmax or height (got {self.normalize!r})")
         if self.crop is not None and (len(self.crop) != 4 or min(self.crop[2:]) < 16
                                       or min(self.crop[:2]) < 0):
             raise PaintlabelError(f"crop must be top, left, height, width with a size of at "
@@ -52,8 +51,6 @@ class NetworkConfig:
 
     def validate(self) -> None:
         check_bounds(self)
-        if self.padding not in ("same", "valid"):
-            raise PaintlabelError(f"padding must be 'same' or 'valid' (got {self.padding!r})")
 
 
 @dataclass(frozen=True)
@@ -89,12 +86,15 @@ class TrainConfig:
     progress: bool = True
     max_batches: int | None = setting(None, ge=1)  # per epoch; for quick checks
 
+    def out_in(self, workspace_dir: Path, table: str | None = None) -> Path:
+        """The run folder in a pipeline's workspace: ``runs/<preset>`` (a table named other
+        than ``train``: ``runs/<table>``)."""
+        return workspace.run_in(workspace_dir, table or self.preset)
+
     def validate(self) -> None:
         self.network.validate()
         self.preprocess.validate()
         check_bounds(self)
-        if self.device not in ("cpu", "cuda"):
-            raise PaintlabelError(f"--device must be cpu or cuda (got {self.device!r})")
         choices = {"lr_schedule": ("step", "onecycle", "cosine"),
                    "optimizer": ("adam", "adamw"), "precision": ("auto", "fp32", "bf16")}
         for name, allowed in choices.items():
@@ -133,6 +133,13 @@ def preset_config(name: str, **overrides) -> TrainConfig:
 SAVED_BEFORE = {"lr_schedule": "step", "optimizer": "adam", "weight_decay": 0.0,
                 "dice_weight": 0.0, "precision": "auto", "compile": False}
 PREPROCESS_SAVED_BEFORE = {"normalize": "minmax"}
+
+
+
+def preset_of_table(table: dict) -> TrainConfig:
+    """The preset a settings table (a pipeline's ``[train]``) is laid over: its ``preset``
+    key, else the default preset."""
+    return preset_config(str(table.get("preset", TrainConfig.preset)))
 
 
 def saved_preprocess(table: dict) -> dict:

@@ -15,6 +15,7 @@ import json
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -124,139 +125,209 @@ def _check_crop(config: TrainConfig, metadata: dict) -> None:
                 config.dataset)
 
 
+@dataclass
+class _Session:
+    """What one training run holds from set-up to the end: the model (``net`` bare, ``model``
+    as trained: under DDP and/or compiled), its optimiser and schedule, the loaders, and the
+    history so far (restored from the checkpoint on ``--resume``)."""
+
+    config: TrainConfig
+    out: Path
+    state: distributed.Distributed
+    device: torch.device
+    net: torch.nn.Module
+    model: torch.nn.Module
+    optimizer: torch.optim.Optimizer
+    schedule: Any
+    train_set: LabelsDataset
+    sampler: GroupShuffle
+    train_loader: DataLoader
+    evaluation: dict
+    scaler: torch.amp.GradScaler | None = None
+    history: list = field(default_factory=list)
+    best_score: float = -1.0
+    best_epoch: int = -1
+    start_epoch: int = 0
+    seen: int = 0  # training captures seen, all processes
+    loader_seconds: float = 0.0
+    compute_seconds: float = 0.0
+
+    @property
+    def checkpoint_path(self) -> Path:
+        return self.out / "checkpoint.pt"
+
+
 def train(config: TrainConfig) -> TrainSummary:
+    """Train, keep the best weights, choose the operating point, score and export (the run
+    folder of docs/contracts.md). Its parts: :func:`_start` (set-up, resume), :func:`_epoch`
+    (one pass and its validation), :func:`_save_epoch` (weights and checkpoint),
+    :func:`_finish` (the best weights scored, thresholds, metrics, ONNX)."""
     config.validate()
     if config.out is None:  # the workspace's runs/<preset>; config.json records where
         config = replace(config, out=workspace.run_dir(config.dataset, config.preset))
-    out = Path(config.out)
     state = distributed.start(config.device)
     started = time.perf_counter()
     try:
-        splits, metadata = _check_dataset(config)
-        checkpoint_path = out / "checkpoint.pt"
-        if state.main:
-            _prepare_run_folder(out, config)
-        device = torch.device(config.device if config.device == "cpu" else
-                              f"cuda:{state.local_rank}")
-        if config.device == "cuda" and not torch.cuda.is_available():
-            raise PaintlabelError("--device cuda: no CUDA device is available")
-        torch.manual_seed(config.seed)
-        np.random.seed(config.seed)
-        model = build_model(config.network).to(device)
-        optimizer = recipe.build_optimizer(config, model.parameters())
-        train_set, sampler, train_loader, evaluation = _loaders(config, splits, state)
-        schedule = recipe.build_schedule(config, optimizer, len(train_loader))
-        history, best_score, best_epoch, start_epoch = [], -1.0, -1, 0
-        if config.resume and checkpoint_path.exists():
-            saved = torch.load(checkpoint_path, map_location=device, weights_only=False)
-            if saved.get("format") != RUN_FORMAT:
-                raise PaintlabelError("checkpoint from another paintlabel version",
-                                      checkpoint_path)
-            recipe.check_resumable(config, saved, len(train_loader))
-            model.load_state_dict(saved["model"])
-            optimizer.load_state_dict(saved["optimizer"])
-            schedule.load_state_dict(saved["schedule"])
-            torch.set_rng_state(saved["torch_rng"])
-            history, best_score, best_epoch = saved["history"], saved["best_score"], saved[
-                "best_epoch"]
-            start_epoch = saved["epoch"]
-        net = model
-        if state.enabled:
-            model = torch.nn.parallel.DistributedDataParallel(
-                model, device_ids=None if config.device == "cpu" else [state.local_rank])
-        if config.compile:
-            model = torch.compile(model)
-        scaler = torch.amp.GradScaler("cuda", enabled=recipe.uses_grad_scaler(config))
+        session = _start(config, Path(config.out), state)
         rerun = None
         if state.main:
             from paintlabel.train.rerun_train import TrainRerun
 
-            rerun = TrainRerun(out / "train.rrd", evaluation["validation"].dataset,
-                               config.rrd_captures, history)
-        seen, loader_seconds, compute_seconds = 0, 0.0, 0.0
-        for epoch in range(start_epoch, config.epochs):
-            sampler.set_epoch(epoch)
-            train_set.set_epoch(epoch)
-            model.train()
-            losses = []
-            bar = tqdm(train_loader, desc=f"epoch {epoch + 1}/{config.epochs}", unit="batch",
-                       disable=not (config.progress and state.main), leave=False)
-            waited = time.perf_counter()
-            for step, (x, y, _) in enumerate(bar):
-                if config.max_batches is not None and step >= config.max_batches:
-                    break
-                loader_seconds += time.perf_counter() - waited
-                computed = time.perf_counter()
-                x, y = x.to(device), y.to(device)
-                with recipe.autocast(config):
-                    logits = model(x)
-                loss = recipe.segmentation_loss(logits, target_window(net, y), config)
-                optimizer.zero_grad(set_to_none=True)
-                scaler.scale(loss).backward()
-                scaler.step(optimizer)
-                scaler.update()
-                if recipe.per_batch(config):
-                    schedule.step()
-                losses.append(loss.item())
-                seen += x.shape[0] * state.world
-                compute_seconds += time.perf_counter() - computed
-                bar.set_postfix(loss=f"{losses[-1]:.4f}")
-                waited = time.perf_counter()
-            bar.close()
-            if not recipe.per_batch(config):
-                schedule.step()
-            # the bare network: DDP's forward would sync buffers, and the processes' shares
-            # of a split differ by one capture
-            scores = evaluate(net, evaluation["validation"], device,
-                              config.preprocess.stride, state)
-            record = {"epoch": epoch + 1, "loss": float(np.mean(losses)) if losses else None,
-                      "learning_rate": optimizer.param_groups[0]["lr"], "validation": scores}
-            history.append(record)
-            improved = scores["mean_iou@0.5"] > best_score
-            if improved:
-                best_score, best_epoch = scores["mean_iou@0.5"], epoch + 1
+            rerun = TrainRerun(session.out / "train.rrd", session.evaluation["validation"].dataset,
+                               config.rrd_captures, session.history)
+        for epoch in range(session.start_epoch, config.epochs):
+            record = _epoch(session, epoch)
             if state.main:
-                if improved:
-                    _atomic_save({"format": RUN_FORMAT, "config": config.to_dict(),
-                                  "state_dict": net.state_dict(), "epoch": epoch + 1,
-                                  "input_shape": list(train_set[0][0].shape[-2:])},
-                                 out / "model.pt")
-                _atomic_save({"format": RUN_FORMAT, "model": net.state_dict(),
-                              "optimizer": optimizer.state_dict(),
-                              "schedule": schedule.state_dict(),
-                              "total_steps": recipe.total_steps(config, len(train_loader)),
-                              "torch_rng": torch.get_rng_state(), "epoch": epoch + 1,
-                              "history": history, "best_score": best_score,
-                              "best_epoch": best_epoch}, checkpoint_path)
-                rerun.epoch(epoch + 1, record, net, device)
-        summary = TrainSummary(out=out, epochs_run=len(history), best_epoch=best_epoch,
-                               best_score=best_score)
-        elapsed = time.perf_counter() - started
-        summary.captures_per_second = seen / max(loader_seconds + compute_seconds, 1e-9)
-        summary.loader_share = loader_seconds / max(loader_seconds + compute_seconds, 1e-9)
-        # score the best weights on validation and test (once rank 0 has written them)
-        distributed.barrier(state)
-        best = torch.load(out / "model.pt", map_location=device, weights_only=False)
-        net.load_state_dict(best["state_dict"])
-        # the operating point is chosen on validation; test is scored at it, held out
-        summary.metrics, summary.thresholds = score_best(net, evaluation, device,
-                                                         config.preprocess.stride, state)
+                _save_epoch(session, epoch, record)
+                rerun.epoch(epoch + 1, record, session.net, session.device)
+        summary = _finish(session, started)
         if state.main:
-            _atomic_text(out / THRESHOLDS_FILE, json.dumps(
-                thresholds_document(summary.thresholds, CRITERION), indent=2) + "\n")
-            document = {"format": RUN_FORMAT, "paintlabel_version": __version__,
-                        "best_epoch": best_epoch, "history": history,
-                        "thresholds": summary.thresholds, **summary.metrics,
-                        "training": {"captures_per_second": summary.captures_per_second,
-                                     "loader_share": summary.loader_share,
-                                     "seconds": elapsed}}
-            _atomic_text(out / "metrics.json", json.dumps(document, indent=2) + "\n")
-            export_onnx(out)
             rerun.close()
         summary.seconds = time.perf_counter() - started
         return summary
     finally:
         distributed.stop(state)
+
+
+def _start(config: TrainConfig, out: Path, state) -> _Session:
+    """Check the dataset, make (or take up) the run folder, build the model, optimiser,
+    loaders and schedule, and restore them from the checkpoint on ``--resume``."""
+    splits, _ = _check_dataset(config)
+    if state.main:
+        _prepare_run_folder(out, config)
+    device = torch.device(config.device if config.device == "cpu" else
+                          f"cuda:{state.local_rank}")
+    if config.device == "cuda" and not torch.cuda.is_available():
+        raise PaintlabelError("--device cuda: no CUDA device is available")
+    # the seeds, then the model, optimiser, loaders and schedule: in this order, so that a
+    # seed gives the same initial weights and the same shuffles on every run
+    torch.manual_seed(config.seed)
+    np.random.seed(config.seed)
+    net = build_model(config.network).to(device)
+    optimizer = recipe.build_optimizer(config, net.parameters())
+    train_set, sampler, train_loader, evaluation = _loaders(config, splits, state)
+    schedule = recipe.build_schedule(config, optimizer, len(train_loader))
+    session = _Session(config, out, state, device, net, net, optimizer, schedule, train_set,
+                       sampler, train_loader, evaluation)
+    if config.resume and session.checkpoint_path.exists():
+        _resume(session)
+    if state.enabled:
+        session.model = torch.nn.parallel.DistributedDataParallel(
+            net, device_ids=None if config.device == "cpu" else [state.local_rank])
+    if config.compile:
+        session.model = torch.compile(session.model)
+    session.scaler = torch.amp.GradScaler("cuda", enabled=recipe.uses_grad_scaler(config))
+    return session
+
+
+def _resume(session: _Session) -> None:
+    """Everything the last finished epoch left: weights, optimiser, schedule, the RNG, the
+    history (exact resume: no epoch lost or repeated)."""
+    saved = torch.load(session.checkpoint_path, map_location=session.device, weights_only=False)
+    if saved.get("format") != RUN_FORMAT:
+        raise PaintlabelError("checkpoint from another paintlabel version",
+                              session.checkpoint_path)
+    recipe.check_resumable(session.config, saved, len(session.train_loader))
+    session.net.load_state_dict(saved["model"])
+    session.optimizer.load_state_dict(saved["optimizer"])
+    session.schedule.load_state_dict(saved["schedule"])
+    torch.set_rng_state(saved["torch_rng"])
+    session.history = saved["history"]
+    session.best_score, session.best_epoch = saved["best_score"], saved["best_epoch"]
+    session.start_epoch = saved["epoch"]
+
+
+def _epoch(session: _Session, epoch: int) -> dict:
+    """One pass over the training split, then the validation scores: the epoch's record."""
+    config, state, model = session.config, session.state, session.model
+    session.sampler.set_epoch(epoch)
+    session.train_set.set_epoch(epoch)
+    model.train()
+    losses = []
+    bar = tqdm(session.train_loader, desc=f"epoch {epoch + 1}/{config.epochs}", unit="batch",
+               disable=not (config.progress and state.main), leave=False)
+    waited = time.perf_counter()
+    for step, (x, y, _) in enumerate(bar):
+        if config.max_batches is not None and step >= config.max_batches:
+            break
+        session.loader_seconds += time.perf_counter() - waited
+        computed = time.perf_counter()
+        x, y = x.to(session.device), y.to(session.device)
+        with recipe.autocast(config):
+            logits = model(x)
+        loss = recipe.segmentation_loss(logits, target_window(session.net, y), config)
+        session.optimizer.zero_grad(set_to_none=True)
+        session.scaler.scale(loss).backward()
+        session.scaler.step(session.optimizer)
+        session.scaler.update()
+        if recipe.per_batch(config):
+            session.schedule.step()
+        losses.append(loss.item())
+        session.seen += x.shape[0] * state.world
+        session.compute_seconds += time.perf_counter() - computed
+        bar.set_postfix(loss=f"{losses[-1]:.4f}")
+        waited = time.perf_counter()
+    bar.close()
+    if not recipe.per_batch(config):
+        session.schedule.step()
+    # the bare network: DDP's forward would sync buffers, and the processes' shares of a
+    # split differ by one capture
+    scores = evaluate(session.net, session.evaluation["validation"], session.device,
+                      config.preprocess.stride, state)
+    record = {"epoch": epoch + 1, "loss": float(np.mean(losses)) if losses else None,
+              "learning_rate": session.optimizer.param_groups[0]["lr"], "validation": scores}
+    session.history.append(record)
+    if scores["mean_iou@0.5"] > session.best_score:
+        session.best_score, session.best_epoch = scores["mean_iou@0.5"], epoch + 1
+    return record
+
+
+def _save_epoch(session: _Session, epoch: int, record: dict) -> None:
+    """The best weights so far as ``model.pt`` (when this epoch is the best), and the
+    checkpoint every epoch (rank 0 only)."""
+    config, net = session.config, session.net
+    if session.best_epoch == epoch + 1:
+        _atomic_save({"format": RUN_FORMAT, "config": config.to_dict(),
+                      "state_dict": net.state_dict(), "epoch": epoch + 1,
+                      "input_shape": list(session.train_set[0][0].shape[-2:])},
+                     session.out / "model.pt")
+    _atomic_save({"format": RUN_FORMAT, "model": net.state_dict(),
+                  "optimizer": session.optimizer.state_dict(),
+                  "schedule": session.schedule.state_dict(),
+                  "total_steps": recipe.total_steps(config, len(session.train_loader)),
+                  "torch_rng": torch.get_rng_state(), "epoch": epoch + 1,
+                  "history": session.history, "best_score": session.best_score,
+                  "best_epoch": session.best_epoch}, session.checkpoint_path)
+
+
+def _finish(session: _Session, started: float) -> TrainSummary:
+    """The best weights scored on validation and test, the operating point chosen on
+    validation (test scored at it, held out), metrics.json, and the ONNX export."""
+    out, state = session.out, session.state
+    summary = TrainSummary(out=out, epochs_run=len(session.history),
+                           best_epoch=session.best_epoch, best_score=session.best_score)
+    elapsed = time.perf_counter() - started
+    busy = max(session.loader_seconds + session.compute_seconds, 1e-9)
+    summary.captures_per_second = session.seen / busy
+    summary.loader_share = session.loader_seconds / busy
+    distributed.barrier(state)  # rank 0 has written the best weights
+    best = torch.load(out / "model.pt", map_location=session.device, weights_only=False)
+    session.net.load_state_dict(best["state_dict"])
+    summary.metrics, summary.thresholds = score_best(
+        session.net, session.evaluation, session.device, session.config.preprocess.stride,
+        state)
+    if state.main:
+        _atomic_text(out / THRESHOLDS_FILE, json.dumps(
+            thresholds_document(summary.thresholds, CRITERION), indent=2) + "\n")
+        document = {"format": RUN_FORMAT, "paintlabel_version": __version__,
+                    "best_epoch": session.best_epoch, "history": session.history,
+                    "thresholds": summary.thresholds, **summary.metrics,
+                    "training": {"captures_per_second": summary.captures_per_second,
+                                 "loader_share": summary.loader_share,
+                                 "seconds": elapsed}}
+        _atomic_text(out / "metrics.json", json.dumps(document, indent=2) + "\n")
+        export_onnx(out)
+    return summary
 
 
 def _changed_settings(previous: TrainConfig, config: TrainConfig) -> str:
@@ -299,3 +370,7 @@ def _prepare_run_folder(out: Path, config: TrainConfig) -> None:
     _atomic_text(config_path, json.dumps({"format": RUN_FORMAT, "paintlabel_version":
                                           __version__, "config": config.to_dict()},
                                          indent=2) + "\n")
+
+
+# the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary
+run = train

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from paintlabel.overlay import annotation_classes, class_color, class_ids
+from paintlabel.rerun.layout import Layout, View, column, grid, row
 from paintlabel.train.evaluate import batch_probabilities
-from paintlabel.view.layout import Layout, View, column, grid, row
 from schemas.labels import MASK_CLASSES
 
 EPOCH_TIMELINE = "epoch"
@@ -38,7 +38,7 @@ def train_layout(indices: list[int]) -> Layout:
 
 class TrainRerun:
     def __init__(self, path: Path, validation, captures: int, history: list[dict]):
-        from paintlabel.rerun_log import RerunLog
+        from paintlabel.rerun.log import RerunLog
 
         self.log = RerunLog(path, application_id="paintlabel-train", recording_id="train")
         self.log.annotation_context("/", annotation_classes())

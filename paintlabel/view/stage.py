@@ -10,7 +10,8 @@ from pathlib import Path
 
 from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
-from paintlabel.view.sources import Selection, kind_of, write_view
+from paintlabel.rerun.viewer import Selection, Viewer
+from paintlabel.view.sources import viewer_of
 
 
 @dataclass
@@ -62,13 +63,20 @@ def view(config: ViewConfig) -> ViewSummary:
 
     config.validate()
     path = Path(config.path)
-    kind = kind_of(path)
-    if kind == "run":  # a training run logs its own recording as it trains
-        path = _run_recording(path)
+    viewer = viewer_of(path)
+    kind = viewer.kind
+    if config.split is not None and not viewer.splits:
+        raise PaintlabelError(f"--split chooses a labels dataset's split; a {kind} has none",
+                              path)
+    if config.split is not None and config.split not in viewer.splits:
+        raise PaintlabelError(f"--split must be one of {', '.join(viewer.splits)} "
+                              f"(got {config.split!r})")
+    if viewer.recording_of is not None:  # e.g. a training run logs its own recording
+        path = viewer.recording_of(path)
     if path.suffix.lower() == ".rrd" and config.save is None:
         files = [path]  # already a recording: shown as it is
     else:
-        files = _write(kind, path, Selection(config.split, config.every, config.max),
+        files = _write(viewer, path, Selection(config.split, config.every, config.max),
                        _target(config, path, kind), config.progress)
     if config.screenshot is not None:
         show.screenshot(files, Path(config.screenshot), config.wait, config.at)
@@ -96,15 +104,7 @@ def _target(config: ViewConfig, path: Path, kind: str) -> Path:
     return Path(tempfile.mkdtemp(prefix="paintlabel-view-")) / f"{kind}.rrd"
 
 
-def _run_recording(run: Path) -> Path:
-    recorded = run / "train.rrd"
-    if not recorded.is_file():
-        raise PaintlabelError("the run has no train.rrd (trained by an older paintlabel, or "
-                              "still starting)", run)
-    return recorded
-
-
-def _write(kind: str, path: Path, selection: Selection, target: Path, progress: bool
+def _write(viewer: Viewer, path: Path, selection: Selection, target: Path, progress: bool
            ) -> list[Path]:
     """The recordings to show, ``target`` first, written under a temporary name and renamed:
     an interrupted view leaves no half recording under the asked-for name."""
@@ -120,7 +120,7 @@ def _write(kind: str, path: Path, selection: Selection, target: Path, progress: 
             shutil.copyfile(path, partial)
             files = [partial]
         else:
-            files = write_view(kind, path, selection, partial, progress)
+            files = viewer.write(path, selection, partial, progress)
     except BaseException:
         partial.unlink(missing_ok=True)
         raise

@@ -55,7 +55,7 @@ recording = "stage:b"
     assert stages["train"].config.dataset == Path("ws/labels")
     assert stages["train"].config.epochs == 2 and stages["train"].output == Path("ws/runs/cpu")
     assert stages["eval-grasp"].config.segmenter == "ws/runs/cpu"
-    assert stages["eval-grasp"].output == Path("ws/eval/corners")
+    assert stages["eval-grasp"].output == Path("ws/eval/cpu-corners")  # as eval-grasp alone
     assert set(stages["eval-grasp"].upstream) == {"train"}
 
 

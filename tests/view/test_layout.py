@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paintlabel.view.layout import (
+from paintlabel.rerun.layout import (
     Layout,
     View,
     column,
@@ -65,7 +65,7 @@ def test_every_stage_layout_becomes_a_rerun_blueprint():
     from paintlabel.grasp.rerun_grasp import grasp_layout
     from paintlabel.label.rerun_labels import label_layout
     from paintlabel.predict.rerun_predict import predict_layout
-    from paintlabel.rerun_log import blueprint_of
+    from paintlabel.rerun.log import blueprint_of
     from paintlabel.simulate.config import SimulateConfig
     from paintlabel.simulate.rerun_scene import simulation_layout
     from paintlabel.train.rerun_train import train_layout

@@ -63,7 +63,7 @@ class RerunLog:
                     range_mm: tuple[float, float] | None = None) -> None:
         """Depth in millimetres. Drawn in grays, so that the class colors drawn over it (and
         the viewer's yellow-green default colormap's lookalikes) stay apart; ``range_mm`` is
-        the depth span the grays cover (:func:`paintlabel.view.layout.table_depth_range`)."""
+        the depth span the grays cover (:func:`paintlabel.rerun.layout.table_depth_range`)."""
         self.stream.log(entity, self._rr.DepthImage(
             np.asarray(depth_mm, dtype=np.uint16), meter=1000.0, colormap="Grayscale",
             depth_range=None if range_mm is None else [float(v) for v in range_mm]))
@@ -186,7 +186,7 @@ class RerunLog:
                         static=static)
 
     def layout(self, layout) -> None:
-        """Send a :class:`paintlabel.view.layout.Layout` as the recording's blueprint."""
+        """Send a :class:`paintlabel.rerun.layout.Layout` as the recording's blueprint."""
         self.stream.send_blueprint(blueprint_of(layout))
 
     def image(self, entity: str, rgb: np.ndarray) -> None:
@@ -198,10 +198,10 @@ class RerunLog:
 
 
 def blueprint_of(layout):
-    """The Rerun blueprint of a :class:`paintlabel.view.layout.Layout`."""
+    """The Rerun blueprint of a :class:`paintlabel.rerun.layout.Layout`."""
     import rerun.blueprint as rrb
 
-    from paintlabel.view.layout import View
+    from paintlabel.rerun.layout import View
 
     def build(item):
         if isinstance(item, View):

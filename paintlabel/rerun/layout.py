@@ -1,7 +1,7 @@
 """What each stage's Rerun recording shows, as plain data: views, how they are arranged, and
 the timeline the time panel opens on.
 
-A stage describes its layout here and :mod:`paintlabel.rerun_log` turns the description into
+A stage describes its layout here and :mod:`paintlabel.rerun.log` turns the description into
 a Rerun blueprint, so no stage module imports Rerun and tests can check a layout (every view
 names entities the recording really has) without a viewer.
 """
