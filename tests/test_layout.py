@@ -12,10 +12,19 @@ from pathlib import Path
 from tests.conftest import REPO
 
 PACKAGES = ("paintlabel", "schemas", "sim_robot")
-STAGES = ("paintlabel.simulate", "paintlabel.extract", "paintlabel.label", "paintlabel.train",
-          "paintlabel.predict", "paintlabel.grasp", "paintlabel.cli")
+# every package of paintlabel in one layer: a layer imports only its own and those below
+BASE = ("schemas", "paintlabel.errors")  # the contracts and the one error type
 LOWER_LAYERS = ("paintlabel.k4a", "paintlabel.io", "paintlabel.calibration", "schemas",
                 "sim_robot")
+SHARED = ("paintlabel.config", "paintlabel.workspace",
+          "paintlabel.provenance", "paintlabel.overlay", "paintlabel.models",
+          "paintlabel.rerun")
+STAGE_PACKAGES = ("paintlabel.simulate", "paintlabel.extract", "paintlabel.label",
+                  "paintlabel.train", "paintlabel.predict", "paintlabel.grasp",
+                  "paintlabel.eval_grasp")
+TOP = ("paintlabel.stages", "paintlabel.cli", "paintlabel.pipeline", "paintlabel.view",
+       "paintlabel.__main__")
+STAGES = (*STAGE_PACKAGES, *TOP)  # what a lower layer must never import
 
 
 def modules() -> dict[str, Path]:
@@ -75,6 +84,77 @@ def test_there_is_no_import_cycle():
         if node not in state:
             visit(node, [])
     assert cycles == [], " ; ".join(" -> ".join(cycle) for cycle in cycles)
+
+
+def package_of(module: str) -> str:
+    """``paintlabel.label.stage`` -> ``paintlabel.label``; ``sim_robot.cloth`` -> ``sim_robot``;
+    the root package's own module (``paintlabel``: its version) is its own package."""
+    parts = module.split(".")
+    return ".".join(parts[:2]) if parts[0] == "paintlabel" and len(parts) > 1 else parts[0]
+
+
+def package_graph() -> dict[str, set[str]]:
+    """Package A -> B when any module of A imports any module of B."""
+    edges: dict[str, set[str]] = {}
+    for module, targets in graph().items():
+        source = package_of(module)
+        edges.setdefault(source, set()).update(
+            package_of(t) for t in targets if package_of(t) != source)
+    return edges
+
+
+def test_there_is_no_cycle_between_packages():
+    edges = package_graph()
+    reach: dict[str, set[str]] = {}
+
+    def reachable(node: str, seen: set[str]) -> set[str]:
+        for target in edges.get(node, ()):
+            if target not in seen:
+                seen.add(target)
+                reachable(target, seen)
+        return seen
+
+    for node in edges:
+        reach[node] = reachable(node, set())
+    knots = sorted(node for node in edges if node in reach[node])
+    assert knots == [], f"packages in a cycle: {', '.join(knots)}"
+
+
+def test_every_package_has_a_layer_and_imports_only_downwards():
+    lower = tuple(package for package in LOWER_LAYERS if package not in BASE)
+    layers = [("base", BASE), ("lower", lower), ("shared", SHARED), ("stage", STAGE_PACKAGES),
+              ("top", TOP)]
+    rank = {package: number for number, (_, members) in enumerate(layers)
+            for package in members}
+    edges = package_graph()
+    unplaced = sorted(p for p in edges if p not in rank and p != "paintlabel")
+    assert unplaced == [], f"give these packages a layer in tests/test_layout.py: {unplaced}"
+    upward = sorted(f"{source} -> {target}" for source, targets in edges.items()
+                    for target in targets if source in rank and target in rank
+                    and rank[target] > rank[source])
+    assert upward == []
+
+
+def test_every_stage_package_is_in_the_registry_and_follows_the_protocol():
+    import dataclasses
+    import importlib
+
+    from paintlabel.stages import STAGES as REGISTRY
+
+    assert sorted(stage.package for stage in REGISTRY) == sorted(STAGE_PACKAGES)
+    for stage in REGISTRY:
+        config = stage.config()
+        assert dataclasses.is_dataclass(config), stage.name
+        assert (REPO / stage.package.replace(".", "/") / "config.py").is_file(), stage.name
+        module = importlib.import_module(f"{stage.package}.{stage.runner}")
+        assert callable(module.run), f"{stage.name}: no run(config)"
+        assert callable(stage.command()), f"{stage.name}: no CLI command"
+        for field in (*stage.inputs, stage.output):
+            assert field in {f.name for f in dataclasses.fields(config)}, (stage.name, field)
+        if stage.pipeline:
+            assert callable(getattr(config, "out_in", None)), f"{stage.name}: no out_in"
+        for viewer in stage.viewer_list():
+            assert viewer.write is not None or viewer.recording_of is not None, viewer.kind
 
 
 def test_lower_layers_never_import_a_stage():
