@@ -131,3 +131,42 @@ def test_the_command_line_bounds_name_the_option():
         TrainConfig(learning_rate=0).validate()
     with pytest.raises(PaintlabelError, match=r"^--width must be at least 1"):
         preset_config("authors", network=TrainConfig().network.__class__(0)).validate()
+
+
+def _literal_fields(cls, prefix=""):
+    """(dotted field, its words) of every Literal field of a config and its nested ones."""
+    import dataclasses
+    import typing
+
+    hints = typing.get_type_hints(cls)
+    for field in dataclasses.fields(cls):
+        hint = hints[field.name]
+        if dataclasses.is_dataclass(hint):
+            yield from _literal_fields(hint, f"{prefix}{field.name}.")
+        elif typing.get_origin(hint) is typing.Literal:
+            yield f"{prefix}{field.name}", typing.get_args(hint)
+
+
+def test_every_literal_word_is_checked_by_the_one_check_whoever_set_it():
+    """A Literal field set in code (a Ray task, a user's loop) to a word it does not take is
+    refused by ``validate`` through the loader's own check, naming the option."""
+    import dataclasses
+
+    from paintlabel.config import check_bounds
+    from paintlabel.stages import STAGES
+
+    checked = 0
+    for stage in STAGES:
+        for dotted, words in _literal_fields(stage.config()):
+            config = stage.base_config({})
+            *parents, last = dotted.split(".")
+            if parents:
+                inner = getattr(config, parents[0])
+                config = dataclasses.replace(config, **{parents[0]: dataclasses.replace(
+                    inner, **{last: "nonsense"})})
+            else:
+                config = dataclasses.replace(config, **{last: "nonsense"})
+            with pytest.raises(PaintlabelError, match=rf"must be one of {', '.join(words)}"):
+                check_bounds(config)
+            checked += 1
+    assert checked >= 10
