@@ -3,9 +3,10 @@
 The twenty hand-placed grasps of ``pinch_grasps.GRASPS`` at the edge of the flat cloth — all
 four edges, 0 to 10 cm from an edge's middle, the slide 0 to 17 degrees off the edge's normal —
 executed with exactly the settings ``paintlabel eval-grasp`` uses
-(paintlabel.eval_grasp.attempt.execution_settings), judged by its judge with its rule for a
-held cloth. Prints per grasp the status, the verdict and the wall/simulated time, then the
-totals per mode. ``bench_pinch_perturb.py`` repeats each grasp perturbed::
+(``EvalGraspConfig.execution_settings``: its ``[execution]`` table's defaults), judged by its
+judge with its rule for a held cloth. Prints per grasp the status, the verdict and the
+wall/simulated time, then the totals per mode. ``bench_pinch_perturb.py`` repeats each grasp
+perturbed::
 
     python bench/bench_pinch.py                  # both modes, the evaluation's 17 x 17 cloth
     python bench/bench_pinch.py --mode friction --grasps 0-9
@@ -32,14 +33,14 @@ from pinch_grasps import (  # noqa: E402
 
 
 def run(mode: str, vertices: int, indices: list[int]) -> None:
-    from paintlabel.eval_grasp.attempt import execution_settings
+    from paintlabel.eval_grasp.config import EvalGraspConfig
     from sim_robot.cloth import ClothConfig
     from sim_robot.config import SceneConfig
     from sim_robot.grasp_execution import execute_grasp
     from sim_robot.grasp_world import GraspWorld
 
     world = GraspWorld(SceneConfig(paint=None, cloth=ClothConfig(vertices=vertices)))
-    settings = execution_settings(mode)
+    settings = EvalGraspConfig(pinch=mode).execution_settings()
     lifted = succeeded = 0
     walls, simulated = [], []
     for index in indices:

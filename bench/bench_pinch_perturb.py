@@ -63,7 +63,7 @@ def _world(vertices: int):
 
 
 def run_one(job: tuple[str, int, int, str]) -> dict:
-    from paintlabel.eval_grasp.attempt import execution_settings
+    from paintlabel.eval_grasp.config import EvalGraspConfig
     from sim_robot.grasp_execution import execute_grasp
 
     mode, vertices, index, name = job
@@ -71,14 +71,15 @@ def run_one(job: tuple[str, int, int, str]) -> dict:
     place(world, aim)
     grasp, chosen_uv = grasp_of(world, GRASPS[index], aim)
     started = time.perf_counter()
-    outcome = execute_grasp(world.scene, world.arm, grasp, execution_settings(mode))
+    outcome = execute_grasp(world.scene, world.arm, grasp,
+                            EvalGraspConfig(pinch=mode).execution_settings())
     facts = judged_facts(outcome, chosen_uv)
     verdict = verdict_of(facts, vertices, world.scene.vertex_uv)
     # what the judge read is saved with the row, to judge again offline (--rejudge)
     facts.update(pinched_uv=np.round(facts["pinched_uv"], 9).tolist(),
                  pinched_local=np.round(facts["pinched_local"], 9).tolist())
     return {"mode": mode, "grasp": index, "perturbation": name, "aim": asdict(aim),
-            "held_by": outcome.mode, "success": verdict.success, "cause": verdict.cause,
+            "held_by": outcome.held_by, "success": verdict.success, "cause": verdict.cause,
             "detail": verdict.detail, "opening_mm": round(outcome.opening_m * 1000, 3),
             "wall_s": round(time.perf_counter() - started, 2),
             "simulated_s": round(outcome.simulated_s, 3), **facts}

@@ -93,7 +93,7 @@ def judged_facts(outcome, chosen_uv) -> dict:
     from paintlabel.eval_grasp.attempt import held_points
 
     held = held_points(outcome)
-    return {"found": True, "task": "edges", "status": outcome.status,
+    return {"found": True, "task": "edges", "status": outcome.status.value,
             "problem": outcome.instability, "chosen_uv": [float(x) for x in chosen_uv],
             "chosen_off_cloth_m": 0.0,
             "pinched_pad": [] if held is None else held.pad.tolist(),

@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
 import mujoco
 import numpy as np
 
+from sim_robot.grasp_outcome import GraspOutcome, GraspStatus
 from sim_robot.grasp_settings import ATTACHED, FRICTION, ExecutionSettings, SlideGrasp
 from sim_robot.pinch import (
     PAD_THICKNESS_M,
@@ -42,39 +42,11 @@ from sim_robot.pinch import (
 from sim_robot.robot import JOINT_SPEED_LIMITS, PARK_Q, Sawyer
 from sim_robot.scene import ClothScene
 
-__all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "GraspOutcome", "SlideGrasp",
-           "between_pads", "edge_pinch", "execute_grasp", "pad_contacts", "pinched_points"]
-
-
+__all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "GraspOutcome", "GraspStatus",
+           "SlideGrasp", "between_pads", "edge_pinch", "execute_grasp", "pad_contacts",
+           "pinched_points"]
 
 Observer = Callable[[str, float], None]
-
-
-@dataclass
-class GraspOutcome:
-    mode: str  # what held the cloth in the lift: "attached" vertices, or "friction" alone
-    reached: bool  # every planned pose had an IK solution
-    status: str  # lifted, tangled, dropped, missed, unreachable, blocked, unstable
-    unreachable: str | None = None  # which pose was out of reach
-    instability: str | None = None
-    pads_touched: tuple[bool, bool] = (False, False)  # inner faces, at the end of the close
-    pinched: bool = False  # both touched with the pads still apart (no cloth pushed through)
-    attached: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))
-    between: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))  # after lift
-    off_table: bool = False  # every vertex above the table after the lift and hold
-    lowest_z_m: float = math.nan
-    opening_m: float = math.nan  # pad distance at the end
-    images: dict[str, Path] = field(default_factory=dict)
-    # where the pads' inner faces touch the cloth after the lift and hold (UV on the flat cloth)
-    pinched_points: PinchedPoints | None = None
-    # the same at the end of the close: what the attached fallback attached (its pads need not
-    # press the cloth afterwards, as it follows them)
-    closed_points: PinchedPoints | None = None
-    simulated_s: float = 0.0  # simulated time of the execution
-
-    @property
-    def held(self) -> bool:
-        return self.status == "lifted"
 
 
 class _Driver:
@@ -215,7 +187,7 @@ def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
     if settings.mode not in ("friction", "attached"):
         raise ValueError(f"mode must be 'friction' or 'attached', not {settings.mode!r}")
     # the mode that held the cloth: "attached" only once vertices were attached
-    outcome = GraspOutcome(mode="friction", reached=False, status="unreachable")
+    outcome = GraspOutcome(mode="friction", reached=False, status=GraspStatus.UNREACHABLE)
     pre, post = np.asarray(grasp.pre_slide, float), np.asarray(grasp.post_slide, float)
     (start, rotation), (end, end_rotation) = (pre[:3, 3].copy(), pre[:3, :3]), \
         (post[:3, 3].copy(), post[:3, :3])
@@ -241,7 +213,7 @@ def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
             outcome.unreachable = name
             return outcome
         q = plans[name][-1]
-    outcome.reached, outcome.status = True, "unstable"
+    outcome.reached, outcome.status = True, GraspStatus.UNSTABLE
 
     driver = _Driver(scene, arm, settings, observer)
     saved = PadSettings(scene.model, arm)
@@ -381,7 +353,8 @@ def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawy
     outcome.opening_m = arm.gripper_opening(scene.data)
     outcome.lowest_z_m = float(np.nanmin(scene.positions()[:, 2]))
     if driver.problem is not None:
-        outcome.status = "blocked" if driver.problem.startswith("arm blocked") else "unstable"
+        outcome.status = (GraspStatus.BLOCKED if driver.problem.startswith("arm blocked")
+                          else GraspStatus.UNSTABLE)
         return outcome
     touching, _ = pad_contacts(scene, arm)
     outcome.pinched_points = held if held is not None else pinched_points(scene, arm)
@@ -398,9 +371,9 @@ def _finish(outcome: GraspOutcome, driver: _Driver, scene: ClothScene, arm: Sawy
     hanging = arm.grasp_pose(scene.data)[0][2] - outcome.lowest_z_m > 0.4 * \
         scene.config.cloth.side_m
     if touched and len(outcome.between) and _apart(scene, arm, settings):
-        outcome.status = "lifted" if hanging else "tangled"
+        outcome.status = GraspStatus.LIFTED if hanging else GraspStatus.TANGLED
     elif any(outcome.pads_touched):
-        outcome.status = "dropped"
+        outcome.status = GraspStatus.DROPPED
     else:
-        outcome.status = "missed"
+        outcome.status = GraspStatus.MISSED
     return outcome

@@ -41,9 +41,9 @@ def eval_grasp_command(
                                 help="Continue an interrupted run from its finished attempts."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output."),
     pinch: Literal["friction", "attached"] = typer.Option(
-        _DEFAULT.pinch, help="What holds the cloth in the lift: 'friction' (the pads alone) "
-                             "or 'attached' (the cloth between the closed pads follows them; "
-                             "3x faster)."),
+        _DEFAULT.pinch, help="What holds the cloth in the lift: 'attached' (the cloth between "
+                             "the closed pads follows them; every published figure) or "
+                             "'friction' (the pads alone, physical; 3x slower)."),
     replan: bool = typer.Option(_DEFAULT.replan, "--replan/--no-replan",
                                 help="Re-plan an unreachable grasp once with the next-best."),
     cloth_size_m: float = typer.Option(_DEFAULT.cloth_size_m, "--cloth-size",

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +22,7 @@ from paintlabel.eval_grasp.observe import Seen, see
 from paintlabel.grasp.record import Grasp
 from paintlabel.grasp.registry import METHODS, run_method
 from paintlabel.grasp.replan import next_best
+from sim_robot.grasp_outcome import GraspStatus
 
 
 @dataclass(frozen=True, order=True)
@@ -65,21 +66,6 @@ class Segmentation:
                               self.segmenter.thresholds)
 
 
-def execution_settings(pinch: str):
-    """The grasp as evaluated (its reliability measured by bench/bench_pinch.py and
-    bench/bench_pinch_perturb.py): started above the pre-slide pose (the arm's free move from
-    its park pose touches nothing), 4 cm above it, descending at 5 cm/s, sliding at 5 cm/s,
-    closing as sim_robot's modes do, lifting 30 cm at 25 cm/s (each Cartesian move eased to
-    rest), 0.1 s settling after each move, held 0.3 s before judging. Descending at 10 cm/s
-    the servos were still up to 8 mm off the plan 0.1 s after the descent on 3 of 10 dropped
-    cloths (the arm then reported blocked)."""
-    from sim_robot.grasp_settings import ATTACHED, FRICTION
-
-    base = FRICTION if pinch == "friction" else ATTACHED
-    return replace(base, start_from_park=False, approach_height_m=0.04, descend_speed_m_s=0.05,
-                   slide_speed_m_s=0.05, lift_speed_m_s=0.25, settle_s=0.1, hold_s=0.3)
-
-
 def method_seed(seed: int, unit: Unit, method: str) -> int:
     index = list(METHODS).index(method)
     return int(np.random.SeedSequence([seed, unit.trial, unit.attempt, index])
@@ -101,7 +87,7 @@ class AttemptRunner:
         self.methods = config.method_list()
         self.segmentation = segmentation or Segmentation(config.segmenter)
         self.world = GraspWorld(config.scene_config())
-        self.settings = execution_settings(config.pinch)
+        self.settings = config.execution_settings()
 
     def close(self) -> None:
         self.world.close()
@@ -164,7 +150,7 @@ class AttemptRunner:
 
 
 def _problem(outcome) -> str | None:
-    if outcome.status == "unreachable":
+    if outcome.status == GraspStatus.UNREACHABLE:
         return f"unreachable: {outcome.unreachable} (re-planned once)"
     return outcome.instability
 
@@ -194,7 +180,7 @@ def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: i
         "method": name, "task": config.task, "trial": unit.trial, "attempt": unit.attempt,
         "seed": config.seed, "method_seed": seed, "segmenter": segmenter,
         "pinch_mode": config.pinch,
-        "held_by": outcome.mode if outcome is not None and outcome.held else None,
+        "held_by": None if outcome is None else outcome.held_by,
         "found": grasp.found, "reason": grasp.reason, "replanned": replanned,
         "u": grasp.u, "v": grasp.v, "alpha": number(grasp.alpha),
         "uncertainty": number(grasp.uncertainty),
@@ -204,7 +190,8 @@ def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: i
         "post_slide": _matrix(None if poses is None else poses.post_slide),
         "chosen_uv": None if chosen_uv is None else np.round(chosen_uv, 9).tolist(),
         "chosen_off_cloth_m": number(off_cloth),
-        "status": "unstable" if not stable else None if outcome is None else outcome.status,
+        "status": GraspStatus.UNSTABLE.value if not stable else None if outcome is None
+        else outcome.status.value,
         "problem": "every drop went unstable" if not stable else None if outcome is None
         else _problem(outcome),
         "pinched_uv": [] if pinched is None else np.round(pinched.uv, 9).reshape(-1).tolist(),
@@ -217,11 +204,6 @@ def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: i
     }
 
 
-# what a lifted cloth's status may be: held between the pads after the 30 cm lift, hanging or
-# bunched up round the fingers (a crumpled cloth does not always unfold as it hangs)
-HELD_STATUSES = ("lifted", "tangled")
-
-
 def verdict_of_row(row: dict, config: EvalGraspConfig, rules: JudgeRules = JudgeRules(),
                    vertex_uv: np.ndarray | None = None) -> Verdict:
     """The judge's verdict from an attempts/2 (or /1) row's facts alone: an evaluation can be judged
@@ -230,7 +212,8 @@ def verdict_of_row(row: dict, config: EvalGraspConfig, rules: JudgeRules = Judge
         from sim_robot.cloth import ClothConfig
 
         vertex_uv = ClothConfig(side_m=config.cloth_size_m, vertices=config.vertices).vertex_uv()
-    status = row["status"] or ""
+    # no status: no grasp was executed (none found); held and reached are then moot
+    status = GraspStatus(row["status"]) if row["status"] else None
     uv = np.reshape(row["pinched_uv"], (-1, 2))
     pad = np.asarray(row["pinched_pad"], int)
     local = np.reshape(row.get("pinched_local") or [], (-1, 3))
@@ -238,15 +221,16 @@ def verdict_of_row(row: dict, config: EvalGraspConfig, rules: JudgeRules = Judge
         local = None
     chosen = row["chosen_uv"]
     off = row["chosen_off_cloth_m"]
-    return judge(found=row["found"], reachable=status not in ("unreachable", "blocked"),
-                 stable=status != "unstable", lifted=status in HELD_STATUSES, task=row["task"],
+    return judge(found=row["found"], reachable=status is None or status.reached,
+                 stable=status != GraspStatus.UNSTABLE,
+                 lifted=status is not None and status.held, task=row["task"],
                  side_m=config.cloth_size_m, pinched_pos=uv[pad == 0], pinched_neg=uv[pad == 1],
                  local_pos=None if local is None else local[pad == 0],
                  local_neg=None if local is None else local[pad == 1],
                  chosen_uv=None if chosen is None else np.asarray(chosen),
                  chosen_off_cloth_m=math.inf if off is None else off,
                  between_uv=vertex_uv[np.asarray(row["between_vertices"], np.intp)],
-                 rules=rules, status=status, problem=row.get("problem"))
+                 rules=rules, status=status or "", problem=row.get("problem"))
 
 
 def verdict_fields(verdict: Verdict) -> dict:

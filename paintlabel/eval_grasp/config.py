@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Literal
 
@@ -33,6 +33,41 @@ def check_gl() -> None:
                               f"({exc}); install EGL (libegl1) or OSMesa") from None
 
 
+@dataclass(frozen=True)
+class ExecutionConfig:
+    """How the arm executes each grasp in the evaluation: the ``[execution]`` table of an
+    eval-grasp config file (``[eval-edges.execution]`` in a pipeline). Its values override the
+    pinch mode's own settings (``sim_robot.grasp_settings.FRICTION`` / ``ATTACHED``: the step,
+    the pads, the squeeze), which ``pinch`` chooses.
+
+    The grasp as evaluated (its reliability measured by bench/bench_pinch.py and
+    bench/bench_pinch_perturb.py): started above the pre-slide pose (the arm's free move from
+    its park pose touches nothing), 4 cm above it, descending at 5 cm/s, sliding at 5 cm/s,
+    closing as sim_robot's modes do, lifting 30 cm at 25 cm/s (each Cartesian move eased to
+    rest), 0.1 s settling after each move, held 0.3 s before judging. Descending at 10 cm/s
+    the servos were still up to 8 mm off the plan 0.1 s after the descent on 3 of 10 dropped
+    cloths (the arm then reported blocked)."""
+
+    # False: the arm is placed above the pre-slide pose, not moved there from its park pose
+    start_from_park: bool = False
+    # the descent's length: shorter than a free move's 10 cm pre-grasp height
+    # (sim_robot.grasp_settings.PREGRASP_HEIGHT_M) because the arm is placed there, not moved
+    approach_height_m: float = setting(0.04, gt=0, flag="execution.approach_height_m")
+    descend_speed_m_s: float = setting(0.05, gt=0, flag="execution.descend_speed_m_s")
+    slide_speed_m_s: float = setting(0.05, gt=0, flag="execution.slide_speed_m_s")
+    lift_speed_m_s: float = setting(0.25, gt=0, flag="execution.lift_speed_m_s")
+    settle_s: float = setting(0.1, ge=0, flag="execution.settle_s")  # still after each move
+    hold_s: float = setting(0.3, ge=0, flag="execution.hold_s")  # held after the lift
+
+    def settings(self, pinch: str):
+        """The executor's settings (``sim_robot.grasp_settings.ExecutionSettings``) for the
+        pinch mode ``pinch``, with this table's values."""
+        from sim_robot.grasp_settings import ATTACHED, FRICTION
+
+        base = FRICTION if pinch == "friction" else ATTACHED
+        return replace(base, **{f.name: getattr(self, f.name) for f in fields(self)})
+
+
 @dataclass
 class EvalGraspConfig:
     # "shipped" (the model in paintlabel.models), "oracle" (the simulator's ground truth), or
@@ -49,9 +84,14 @@ class EvalGraspConfig:
     rrd: bool = False  # each attempt in Rerun: OUT/rrd/trial-T-attempt-A.rrd
     resume: bool = False
     overwrite: bool = False
-    # what holds the cloth in the lift: "friction" (pads and friction alone, physical) or
-    # "attached" (the SoftGym-style fallback: the cloth between the closed pads follows them)
-    pinch: Literal["friction", "attached"] = "friction"
+    # what holds the cloth in the lift: "attached" (the SoftGym-style fallback: the cloth
+    # between the closed pads follows them; every published figure and pipeline) or
+    # "friction" (pads and friction alone, physical, about 3 times slower). A top-level key,
+    # not part of ``execution``: it is the one execution choice users make, and what the
+    # rows' pinch_mode and results.md name
+    pinch: Literal["friction", "attached"] = "attached"
+    # the arm's motions ([execution] table; see ExecutionConfig)
+    execution: ExecutionConfig = field(default_factory=ExecutionConfig)
     replan: bool = True  # an unreachable grasp is re-planned once with the next-best one
     cloth_size_m: float = setting(0.305, gt=0, flag="--cloth-size")
     cloth_color: str = "#ECECE8"
@@ -116,6 +156,10 @@ class EvalGraspConfig:
             raise PaintlabelError("exists (use --resume to continue it or --overwrite to "
                                   "replace it)", out)
         check_gl()
+
+    def execution_settings(self):
+        """What ``sim_robot.grasp_execution.execute_grasp`` runs each grasp with."""
+        return self.execution.settings(self.pinch)
 
     def scene_config(self):
         from paintlabel.simulate.config import parse_color

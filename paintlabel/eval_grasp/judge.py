@@ -2,11 +2,12 @@
 
 The paper's rules (docs/grasp_evaluation.md): a grasp succeeds when the cloth is lifted 30 cm
 with the gripper (held between the pads after the lift, hanging from them or bunched up round
-them: a crumpled cloth does not always unfold as it hangs) and the gripper holds what the
-task asks for — for edges the cloth's border (the pinch reaches within 2 cm of it), in one
-layer or folded over by at most 2 cm; for corners a corner (within 5 cm), folded by at most
-5 cm. More than that folded between the
-fingers, or two separate layers, is a failure.
+them: a crumpled cloth does not always unfold as it hangs; ``GraspStatus.held`` in
+``sim_robot.grasp_outcome``, the one definition the rows' ``held_by`` uses too) and the
+gripper holds what the task asks for — for edges the cloth's border (the pinch reaches within
+2 cm of it), in one layer or folded over by at most 2 cm; for corners a corner (within 5 cm),
+folded by at most 5 cm. More than that folded between the fingers, or two separate layers, is
+a failure.
 
 Everything is measured on the flat cloth (UV, metres from a corner), where "the border" and
 "a corner" are exact. *What is pinched* is where the pads' inner faces touch the cloth after
@@ -138,9 +139,9 @@ def judge(*, found: bool, reachable: bool, stable: bool, lifted: bool, task: str
         where = "off the cloth" if math.isinf(chosen) else f"{chosen * 100:.1f} cm from {feature}"
         return Verdict(False, "misdetection", f"the chosen point was {where}", **facts)
     if not lifted:
-        what = {"dropped": "slipped out of the gripper", "missed": "the pads missed the cloth",
-                "tangled": "bunched round the fingers, not hanging"}.get(status, status or
-                                                                       "not lifted")
+        # (a tangled cloth is lifted: sim_robot.grasp_outcome.GraspStatus.held)
+        what = {"dropped": "slipped out of the gripper",
+                "missed": "the pads missed the cloth"}.get(status, status or "not lifted")
         return Verdict(False, "grasp error", what, **facts)
     if layers == 0:
         return Verdict(False, "grasp error", "lifted, but not between both pads", **facts)

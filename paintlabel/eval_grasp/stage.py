@@ -18,9 +18,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from paintlabel import __version__
+from paintlabel.config import result_settings
 from paintlabel.errors import PaintlabelError
 from paintlabel.eval_grasp.attempt import Unit, check_segmenter
-from paintlabel.eval_grasp.config import EvalGraspConfig
+from paintlabel.eval_grasp.config import EvalGraspConfig, ExecutionConfig
 from paintlabel.eval_grasp.engine import run_units
 from paintlabel.eval_grasp.results import results_chart, results_markdown, summary_line
 from paintlabel.grasp.registry import METHODS
@@ -65,8 +66,11 @@ def _prepare(config: EvalGraspConfig, manifest: dict) -> Path:
         shutil.rmtree(out)
     if config.resume and path.exists():
         earlier = json.loads(path.read_text())
-        for key in sorted(set(earlier.get("settings", {})) | set(manifest["settings"])):
-            before, now = earlier.get("settings", {}).get(key), manifest["settings"].get(key)
+        # an output made before the [execution] table ran with its defaults (they were fixed)
+        settings = {"execution": result_settings(ExecutionConfig()),
+                    **earlier.get("settings", {})}
+        for key in sorted(set(settings) | set(manifest["settings"])):
+            before, now = settings.get(key), manifest["settings"].get(key)
             if before != now:
                 raise PaintlabelError(f"was run with {key} = {before!r}, not {now!r}: resume "
                                       "it with the same settings, or --overwrite", out)
