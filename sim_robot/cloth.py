@@ -6,6 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# Vertices per side a cloth may have, checked here and by every config that sets them
+# (simulate's, eval-grasp's, so each says so as its own option): from 4 squares a side to 40
+# (1 681 vertices, ten times the default 13 x 13's)
+MIN_VERTICES, MAX_VERTICES = 5, 41
+
 
 @dataclass(frozen=True)
 class ClothConfig:
@@ -33,8 +38,9 @@ class ClothConfig:
         problems = []
         if not 0.05 <= self.side_m <= 1.0:
             problems.append(f"cloth side {self.side_m} m is outside 0.05..1.0 m")
-        if not 5 <= self.vertices <= 41:
-            problems.append(f"cloth vertices per side {self.vertices} is outside 5..41")
+        if not MIN_VERTICES <= self.vertices <= MAX_VERTICES:
+            problems.append(f"cloth vertices per side {self.vertices} is outside "
+                            f"{MIN_VERTICES}..{MAX_VERTICES}")
         if self.mass_kg <= 0 or self.radius_m <= 0:
             problems.append("cloth mass and radius must be positive")
         return problems

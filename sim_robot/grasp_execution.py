@@ -48,6 +48,13 @@ __all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "GraspOutcome", "GraspSt
 
 Observer = Callable[[str, float], None]
 
+# The servo target (pad distance, m) the close ramps down to and, with ``hold_force_n``,
+# squeezes at: 4 mm past closed, so the servo saturates at its force limit (kp 10^4 N/m x 4 mm
+# = 40 N, far past the default 1 N hold and 5 N grip). Not the model's -5 mm (Sawyer.close_ctrl),
+# which is sized for the WSG-32's full 50 N: -4 mm is what every evaluation so far ran with,
+# and it decides when a close that never meets the cloth ends (so, bit for bit, its results).
+CLOSE_TARGET_M = -0.004
+
 
 class _Driver:
     """Steps the scene while the arm's servos follow a joint trajectory."""
@@ -290,7 +297,7 @@ def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
     scene, arm, data = driver.scene, driver.arm, driver.scene.data
     dt = scene.model.opt.timestep
     target = gap
-    while target > -0.004:
+    while target > CLOSE_TARGET_M:
         target -= settings.close_speed_m_s * dt
         data.ctrl[arm.gripper_actuator] = target
         if not driver.step():
@@ -304,7 +311,7 @@ def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
         # hold force (below the WSG-32's 5 N, which the soft contacts let through 0.2 g vertices)
         scene.model.actuator_forcerange[arm.gripper_actuator] = (-settings.hold_force_n,
                                                                  settings.hold_force_n)
-        data.ctrl[arm.gripper_actuator] = -0.004
+        data.ctrl[arm.gripper_actuator] = CLOSE_TARGET_M
     window = _window_steps(dt)
     ok = driver.step(int(0.3 / dt) - window)
     outcome.closed_points = _sampled_points(driver, window)

@@ -10,7 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "SlideGrasp"]
+__all__ = ["ATTACHED", "FRICTION", "PREGRASP_HEIGHT_M", "ExecutionSettings", "SlideGrasp"]
+
+# The pre-grasp clearance: how far above the grasp the tool centre point stops before the
+# straight descent. The grasp poses' top-down ``pregrasp`` (paintlabel.grasp.poses) and the
+# executor's default approach (a free move from the park pose) both use it. The evaluation
+# descends from 4 cm instead (paintlabel.eval_grasp.config.ExecutionConfig): it places the arm
+# there, so no free move has to clear the cloth on the way.
+PREGRASP_HEIGHT_M = 0.10
 
 
 @dataclass(frozen=True)
@@ -46,7 +53,7 @@ class SlideGrasp:
 @dataclass(frozen=True)
 class ExecutionSettings:
     mode: str = "friction"  # or "attached" (see ATTACHED)
-    approach_height_m: float = 0.10  # above the pre-slide pose, before descending
+    approach_height_m: float = PREGRASP_HEIGHT_M  # above the pre-slide pose, before descending
     # the lower fingertip's lowest point (its nose's bottom face) above the table top: well
     # below the centres of the cloth's vertices (a radius, 1 mm, up), so the cloth's edge meets
     # the nose's ramp, never its leading edge head-on (sim_robot/robots/sawyer/README.md)

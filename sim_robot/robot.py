@@ -45,7 +45,6 @@ PARK_Q = np.array([0.0, -2.7, 0.0, 2.2, 0.0, 2.0, 3.3161])
 JOINT_SPEED_LIMITS = np.array([1.74, 1.328, 1.957, 1.957, 3.485, 3.485, 4.545])
 GRIPPER_STROKE_M = 0.068  # pad distance fully open (34 mm per jaw)
 GRIP_FORCE_RANGE_N = (5.0, 50.0)  # the WSG-32's settable grip force
-GRIPPER_CLOSE_CTRL = -0.005  # servo target past closed: the force limit is the grip force
 PEDESTAL_RADIUS_M = 0.09
 PEDESTAL_SETBACK_M = 0.12  # the column's axis behind the base's (see attach_sawyer)
 PLATE_HALF_THICKNESS_M = 0.01
@@ -215,6 +214,10 @@ class Sawyer:
         self.lower, self.upper = np.array([model.jnt_range[j.id] for j in joints]).T
         self.arm_actuators = np.array([model.actuator(f"{prefix}a{i}").id for i in range(7)])
         self.gripper_actuator = model.actuator(prefix + "gripper").id
+        # the servo target past closed that close_gripper squeezes with: the bottom of the
+        # model's ctrlrange (-5 mm: kp 10^4 N/m x 5 mm = 50 N, the WSG-32's largest grip
+        # force, so the servo saturates at any grip force it can be set to)
+        self.close_ctrl = float(model.actuator_ctrlrange[self.gripper_actuator, 0])
         self.opening_tendon = model.tendon(prefix + "opening").id
         self.grasp_site = model.site(prefix + "grasp").id
         self.flange_site = model.site(prefix + "right_hand").id
@@ -244,7 +247,7 @@ class Sawyer:
 
     def close_gripper(self, data: mujoco.MjData) -> None:
         """Squeeze with the grip force: the target lies past closed, so the servo saturates."""
-        data.ctrl[self.gripper_actuator] = GRIPPER_CLOSE_CTRL
+        data.ctrl[self.gripper_actuator] = self.close_ctrl
 
     def gripper_opening(self, data: mujoco.MjData) -> float:
         return float(data.ten_length[self.opening_tendon])

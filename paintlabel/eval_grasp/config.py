@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Literal
@@ -10,27 +9,11 @@ from typing import Literal
 from paintlabel.config import check_bounds, require_ray, setting
 from paintlabel.errors import PaintlabelError
 from paintlabel.workspace import DEFAULT_WORKSPACE, eval_in
+from sim_robot.cloth import MAX_VERTICES, MIN_VERTICES
 
 ORACLE, SHIPPED = "oracle", "shipped"
 # the paper's cloth: what the shipped segmenter was trained on (paintlabel simulate defaults)
 DEFAULT_CLOTH_YOUNG = 3.4e7
-
-
-def check_gl() -> None:
-    """MuJoCo can open an offscreen OpenGL context (the attempts render what the camera sees)."""
-    backend = os.environ.setdefault("MUJOCO_GL", "egl")
-    if backend not in ("egl", "osmesa", "glfw"):
-        raise PaintlabelError(f"MUJOCO_GL={backend!r} is not a GL backend MuJoCo knows (egl, "
-                              "osmesa or glfw)")
-    try:
-        import mujoco
-
-        context = mujoco.GLContext(16, 16)
-        context.make_current()
-        context.free()
-    except Exception as exc:  # each backend fails in its own way
-        raise PaintlabelError(f"MuJoCo cannot open an OpenGL context with MUJOCO_GL={backend} "
-                              f"({exc}); install EGL (libegl1) or OSMesa") from None
 
 
 @dataclass(frozen=True)
@@ -50,8 +33,8 @@ class ExecutionConfig:
 
     # False: the arm is placed above the pre-slide pose, not moved there from its park pose
     start_from_park: bool = False
-    # the descent's length: shorter than a free move's 10 cm pre-grasp height
-    # (sim_robot.grasp_settings.PREGRASP_HEIGHT_M) because the arm is placed there, not moved
+    # the descent's length: shorter than the 10 cm pre-grasp clearance of a free move
+    # (sim_robot.grasp_settings.PREGRASP_HEIGHT_M), as the arm is placed there, not moved
     approach_height_m: float = setting(0.04, gt=0, flag="execution.approach_height_m")
     descend_speed_m_s: float = setting(0.05, gt=0, flag="execution.descend_speed_m_s")
     slide_speed_m_s: float = setting(0.05, gt=0, flag="execution.slide_speed_m_s")
@@ -99,7 +82,7 @@ class EvalGraspConfig:
     # 17 per side (1.9 cm apart), finer than simulate's 13 (2.5 cm): a 2.5 cm grid cannot fold
     # less than 2.5 cm of cloth, so the paper's 2 cm rule needs a finer one (measured by
     # bench/bench_pinch.py: 13 and 17/19 vertices disagree on hand-placed grasps, 17 and 19 agree)
-    vertices: int = setting(17, ge=5)
+    vertices: int = setting(17, ge=MIN_VERTICES, le=MAX_VERTICES)
     progress: bool = True
 
     @property
@@ -155,7 +138,9 @@ class EvalGraspConfig:
         if out.exists() and any(out.iterdir()) and not (self.resume or self.overwrite):
             raise PaintlabelError("exists (use --resume to continue it or --overwrite to "
                                   "replace it)", out)
-        check_gl()
+        from sim_robot.gl import check_gl
+
+        check_gl()  # the attempts render what the camera sees
 
     def execution_settings(self):
         """What ``sim_robot.grasp_execution.execute_grasp`` runs each grasp with."""

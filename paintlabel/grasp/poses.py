@@ -26,13 +26,14 @@ import numpy as np
 
 from paintlabel.grasp.inputs import Camera
 from paintlabel.grasp.record import Grasp, GraspPoses
+from sim_robot.grasp_settings import PREGRASP_HEIGHT_M
 
 
 @dataclass(frozen=True)
 class SlideSettings:
     finger_gap_m: float = 0.04  # fingertip distance before closing
     tilt_deg: float = 45.0
-    approach_height_m: float = 0.10
+    approach_height_m: float = PREGRASP_HEIGHT_M  # the pregrasp pose's TCP above the point
     before_m: float = 0.02
     past_m: float = 0.04
 

@@ -12,6 +12,7 @@ from paintlabel.config import check_bounds, setting
 from paintlabel.errors import PaintlabelError
 from paintlabel.k4a.modes import SUPPORTED_FPS
 from paintlabel.workspace import DEFAULT_RECORDING
+from sim_robot.cloth import MAX_VERTICES, MIN_VERTICES
 
 
 def parse_color(text: str) -> tuple[int, int, int]:
@@ -37,7 +38,7 @@ class SimulateConfig:
     paint: Literal["paper", "none"] = "paper"  # "none": the plain cloth of grasp evaluation
     cloth_size_m: float = setting(0.305, gt=0, flag="--cloth-size")
     cloth_color: str = "#ECECE8"
-    vertices: int = setting(13, ge=3)
+    vertices: int = setting(13, ge=MIN_VERTICES, le=MAX_VERTICES)
     ir: bool = False
     workers: int = setting(1, ge=1)
     overwrite: bool = False

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import multiprocessing
-import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -68,13 +67,11 @@ class SimulateSummary:
 
 def simulate(config: SimulateConfig) -> SimulateSummary:
     config.validate()
-    try:
-        from sim_robot.scene import ClothScene
-    except Exception as exc:  # MuJoCo missing, a bad MUJOCO_GL, no GL library: all differ
-        gl = os.environ.get("MUJOCO_GL", "egl")
-        raise PaintlabelError(f"cannot load MuJoCo's headless renderer with MUJOCO_GL={gl} "
-                              f"({exc}); EGL needs Mesa's libegl1, OSMesa libosmesa6"
-                              ) from None
+    from sim_robot.gl import check_gl
+
+    check_gl()  # MuJoCo missing, a bad MUJOCO_GL, no GL library: one clear line
+    from sim_robot.scene import ClothScene
+
     started = time.perf_counter()
     out, truth_path = Path(config.out), config.truth_path
     partial_mkv = out.with_name(f".{out.name}.partial")
@@ -173,15 +170,13 @@ class _Segments:
                      for k, first in enumerate(range(0, config.captures, length))]
 
     def __enter__(self):
+        from sim_robot.gl import gl_error
         from sim_robot.render import SceneRenderer
 
         try:  # fail here with a clear line, not later inside a worker process
             self.renderer = SceneRenderer(self.scene)
         except Exception as exc:  # MuJoCo raises its own FatalError without a GL platform
-            raise PaintlabelError(
-                "MuJoCo cannot render headless here (MUJOCO_GL="
-                f"{os.environ.get('MUJOCO_GL', 'egl')}: {exc}); install Mesa's EGL (Debian: "
-                "libegl1 libgl1-mesa-dri) or set MUJOCO_GL=osmesa") from None
+            raise gl_error(exc) from None
         if self.config.workers == 1:
             return (simulate_segment(self.scene, self.renderer, job) for job in self.jobs)
         self.pool = ProcessPoolExecutor(min(self.config.workers, len(self.jobs)),
