@@ -40,3 +40,27 @@ def make_recording(tmp_path):
         return write_synthetic_recording(tmp_path / f"{name}.mkv", spec)
 
     return build
+
+
+# one tiny dataset and one tiny trained run per test process, shared by the train and predict
+# tests (package scope at tests/: built when the first test asks, then reused)
+@pytest.fixture(scope="package")
+def tiny_dataset(tmp_path_factory) -> Path:
+    """tests/tiny_training.py's labels/1 dataset; its workspace (``frames/tiny``,
+    ``recordings/tiny.mkv``) is the folder above it."""
+    from tests.tiny_training import make_tiny_dataset
+
+    return make_tiny_dataset(tmp_path_factory.mktemp("tiny-ws"))
+
+
+@pytest.fixture(scope="package")
+def tiny_run(tiny_dataset, tmp_path_factory):
+    """(run folder, TrainSummary): 2 epochs of a 4-channel U-Net on ``tiny_dataset``, exported
+    (model.pt, thresholds.json, model.onnx, onnx.json). Shared: tests that change files in it
+    work on a copy."""
+    pytest.importorskip("torch")
+    from paintlabel.train.loop import train
+    from tests.tiny_training import tiny_config
+
+    out = tmp_path_factory.mktemp("runs") / "tiny"
+    return out, train(tiny_config(tiny_dataset, out))

@@ -1,5 +1,5 @@
 from paintlabel import __version__
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 
 def test_help_lists_only_implemented_commands():

@@ -7,8 +7,7 @@ from __future__ import annotations
 import pytest
 
 from paintlabel.extract import ExtractConfig, extract
-from tests.cli.helpers import blocked_import_env, run_cli_here
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, blocked_import_env, run_cli, run_cli_here
 
 
 @pytest.fixture

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 
 @pytest.mark.parametrize("args, fragment", [

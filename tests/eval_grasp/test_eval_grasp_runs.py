@@ -15,7 +15,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from schemas.attempts import ATTEMPTS_V2, TIMING_COLUMNS
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 TINY = ["--segmenter", "oracle", "--pinch", "attached", "--methods", "ours,canny-depth",
         "--trials", "1", "--attempts", "2", "--vertices", "7", "--seed", "3"]

@@ -6,12 +6,7 @@ import pytest
 
 from paintlabel.extract import ExtractConfig, extract
 from paintlabel.k4a.mkv_writer import K4ARecordingWriter, RecordingLayout
-from tests.extract.helpers import assert_clean_error, run_cli
-
-
-def assert_nothing_written(out):
-    assert not out.exists()
-    assert not [p for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")]
+from tests.helpers import assert_clean_error, assert_nothing_written, run_cli
 
 
 def test_not_a_matroska_file(tmp_path):

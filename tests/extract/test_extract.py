@@ -11,7 +11,7 @@ from paintlabel.extract import ExtractConfig, extract
 from paintlabel.k4a import color_formats
 from paintlabel.k4a.recording import open_recording
 from schemas import FRAMES_V2
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 
 def run(path, out, **options):

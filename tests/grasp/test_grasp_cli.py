@@ -4,7 +4,7 @@ import json
 
 from paintlabel.grasp.rerun_grasp import grasp_layout
 from paintlabel.io.png import decode_png
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 from tests.rerun_helpers import Recording, assert_views_have_data
 
 

@@ -12,8 +12,7 @@ from paintlabel.grasp import run_method
 from paintlabel.grasp.dataset import read_capture, split_size
 from paintlabel.grasp.inputs import binary
 from paintlabel.grasp.registry import METHODS
-from tests.cli.helpers import run_cli_here
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli, run_cli_here
 
 # the corner methods that take the (here ground-truth) region masks; the Harris baselines
 # look at depth or color alone and are often a fold away from any painted corner, which is

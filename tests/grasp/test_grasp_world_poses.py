@@ -10,7 +10,7 @@ import pyarrow.parquet as pq
 from paintlabel.grasp.dataset import camera_of, split_shards
 from schemas.labels import SPLITS
 from sim_robot.config import SceneConfig
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 
 def captures(dataset):

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from paintlabel.extract import ExtractConfig, extract
 from paintlabel.label import LabelConfig, label
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 CAPTURES = 60  # about 0.15 s of extract and 1 s of label work: a window the poll cannot miss
 

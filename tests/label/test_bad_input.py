@@ -7,7 +7,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, assert_nothing_written, run_cli
 
 
 def rewrite(frames, change_table=None, change_metadata=None, change_rows=None):
@@ -32,11 +32,6 @@ def rewrite(frames, change_table=None, change_metadata=None, change_rows=None):
 def label(frames, out, *extra):
     return run_cli("label", frames, "--out", out, "--block-seconds", "0.1",
                    "--guard-seconds", "0", *extra)
-
-
-def assert_nothing_written(out):
-    assert not out.exists()
-    assert not [p for p in out.parent.iterdir() if p.name.startswith(f".{out.name}")]
 
 
 @pytest.mark.parametrize("damage, message", [

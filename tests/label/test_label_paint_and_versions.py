@@ -10,7 +10,7 @@ import pytest
 from paintlabel.errors import PaintlabelError
 from paintlabel.label import LabelConfig, SplitRule, label
 from paintlabel.label.paint_file import builtin_paint_text
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 SPLIT = SplitRule(block_seconds=0.1, guard_seconds=0.0)
 SIM_TAGS = {"PAINTLABEL_PAINT_TOML": builtin_paint_text("sim")}

@@ -12,7 +12,7 @@ import paintlabel.label
 from paintlabel.io.png import decode_png
 from paintlabel.label import LabelConfig, SplitRule, label
 from schemas import LABELS_V1
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 BLOCK = 0.1  # seconds: three captures at 30 fps, so a 2 s recording has 20 blocks
 

@@ -3,8 +3,7 @@ saying how to install it, exit code 2, and no dataset or hidden partial folder l
 
 from __future__ import annotations
 
-from tests.cli.helpers import blocked_import_env
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, blocked_import_env, run_cli
 
 
 def test_engine_ray_without_ray_is_one_line_saying_how_to_install_it(make_frames, tmp_path):

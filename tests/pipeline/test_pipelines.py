@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import REPO
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 PIPELINES = REPO / "pipelines"
 TINY_EVAL = ["trials=1", "attempts=1", "vertices=5"]

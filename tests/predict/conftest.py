@@ -1,33 +1,16 @@
-"""A tiny trained run (PyTorch), the model folder exported from it, and a Python that cannot
-import torch: what the two inference backends are compared on."""
+"""The model folder exported from the tiny trained run (tests/conftest.py ``tiny_run``), its
+frames and a depth PNG, and a Python that cannot import torch: what the two inference
+backends are compared on."""
 
 from __future__ import annotations
 
-import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from paintlabel.io.png import encode_png
-
-
-@pytest.fixture(scope="package")
-def tiny_run(tmp_path_factory) -> tuple[Path, Path]:
-    """(run folder, its workspace): 2 epochs of a 4-channel U-Net on a synthetic recording,
-    exported (model.pt, thresholds.json, model.onnx, onnx.json)."""
-    pytest.importorskip("torch")
-    pytest.importorskip("onnxruntime")
-    from paintlabel.train.loop import train
-    from tests.train.conftest import make_tiny_dataset, tiny_config
-
-    workspace = tmp_path_factory.mktemp("predict-ws")
-    dataset = make_tiny_dataset(workspace)
-    out = workspace / "runs" / "tiny"
-    train(tiny_config(dataset, out))
-    return out, workspace
+from tests.helpers import blocked_import_env
 
 
 @pytest.fixture(scope="package")
@@ -42,8 +25,8 @@ def model_folder(tiny_run, tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="package")
-def frames(tiny_run) -> Path:
-    return tiny_run[1] / "frames" / "tiny"
+def frames(tiny_dataset) -> Path:
+    return tiny_dataset.parent / "frames" / "tiny"
 
 
 @pytest.fixture
@@ -59,15 +42,5 @@ def depth_png(tmp_path, frames) -> Path:
 
 @pytest.fixture(scope="package")
 def no_torch(tmp_path_factory) -> dict[str, str]:
-    """Environment for a subprocess in which ``import torch`` raises ImportError: a ``torch``
-    package that refuses, first on PYTHONPATH (checked to take effect)."""
-    blocker = tmp_path_factory.mktemp("no-torch")
-    (blocker / "torch").mkdir()
-    (blocker / "torch" / "__init__.py").write_text(
-        'raise ImportError("torch is blocked in this test")\n')
-    path = os.pathsep.join(filter(None, [str(blocker), os.environ.get("PYTHONPATH")]))
-    env = {**os.environ, "PYTHONPATH": path}
-    check = subprocess.run([sys.executable, "-c", "import torch"], env=env,
-                           capture_output=True, text=True)
-    assert check.returncode != 0 and "torch is blocked" in check.stderr, check.stderr
-    return {"PYTHONPATH": path}
+    """Environment for a subprocess in which ``import torch`` raises ImportError."""
+    return blocked_import_env(tmp_path_factory.mktemp("no-torch"), "torch")

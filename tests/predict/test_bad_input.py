@@ -18,7 +18,7 @@ from paintlabel.predict import load_segmenter
 from paintlabel.predict.segmenter import camera_mode, probabilities
 from paintlabel.train.config import DEFAULT_CROP, Preprocess
 from tests.conftest import REPO
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, assert_nothing_written, run_cli
 
 pytest.importorskip("onnxruntime")
 SHIPPED = default_model(REPO / "paintlabel" / "models")
@@ -28,11 +28,6 @@ def table(height: int, width: int) -> np.ndarray:
     """A plain table 0.7 m away with a little noise: valid depth of any size."""
     rng = np.random.default_rng(0)
     return (700 + rng.integers(-2, 3, (height, width))).astype(np.uint16)
-
-
-def assert_nothing_written(out):
-    assert not out.exists()
-    assert not [p for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")]
 
 
 def test_a_wfov_png_is_refused_by_the_nfov_model(tmp_path):

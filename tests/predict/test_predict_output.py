@@ -8,7 +8,7 @@ from pathlib import Path
 from paintlabel.extract import ExtractConfig, extract
 from paintlabel.predict.config import PredictConfig
 from paintlabel.predict.stage import predict
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 PER_CAPTURE = ("corner.png", "outer_edge.png", "inner_edge.png", "grasp.json", "overlay.png")
 
@@ -43,10 +43,11 @@ def test_a_non_empty_out_needs_overwrite_which_replaces_it(model_folder, depth_p
     assert taken.read_text() == "a file"
 
 
-def test_two_runs_write_the_same_bytes(model_folder, tiny_run, tmp_path):
+def test_two_runs_write_the_same_bytes(model_folder, tiny_run, tiny_dataset, tmp_path):
     """Through ONNX Runtime on the command line and through PyTorch in this process: every
     map, grasp, overlay and summary is the same file twice."""
-    run, workspace = tiny_run
+    run, _ = tiny_run
+    workspace = tiny_dataset.parent
     # 3 of the recording's 36 captures: predicting costs ~1 s a capture on a loaded CPU
     frames = tmp_path / "frames" / "tiny"
     extract(ExtractConfig(recording=workspace / "recordings" / "tiny.mkv", out=frames,

@@ -6,7 +6,7 @@ import json
 import numpy as np
 
 from paintlabel.predict.rerun_predict import predict_layout
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 from tests.rerun_helpers import Recording, assert_views_have_data
 
 

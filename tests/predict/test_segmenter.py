@@ -17,7 +17,7 @@ from paintlabel.predict.model_folder import read_model_json
 from paintlabel.predict.segmenter import probabilities
 from paintlabel.predict.stage import depth_images
 from schemas.labels import MASK_CLASSES
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 
 def test_torch_and_onnx_runtime_give_the_same_maps_and_thresholds(tiny_run, model_folder,

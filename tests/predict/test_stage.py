@@ -11,7 +11,7 @@ import numpy as np
 from paintlabel.io.png import decode_png
 from paintlabel.models import MODELS_ENV
 from schemas.labels import MASK_CLASSES
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 OUTPUTS = ("corner.png", "outer_edge.png", "inner_edge.png", "grasp.json", "overlay.png")
 

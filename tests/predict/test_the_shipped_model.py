@@ -14,7 +14,7 @@ from paintlabel.predict.model_folder import read_model_json
 from paintlabel.train.config import DEFAULT_CROP
 from schemas.labels import MASK_CLASSES
 from tests.conftest import REPO
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 SHIPPED = REPO / "paintlabel" / "models"
 

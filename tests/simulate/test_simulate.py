@@ -12,7 +12,7 @@ from paintlabel.k4a.recording import open_recording
 from paintlabel.label.paint_file import builtin_paint_text
 from paintlabel.simulate import SimulateConfig, simulate
 from schemas import TRUTH_V1
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 CAPTURES = 8  # 1.6 s at 5 fps
 

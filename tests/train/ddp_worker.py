@@ -29,7 +29,7 @@ class Stopped(Exception):
 def ddp_config(dataset: Path, out: Path | None, batch_size: int):
     """The settings under which two processes of ``batch_size`` must equal one process of
     twice that (tests/train/test_ddp.py says why each is needed)."""
-    from tests.train.conftest import tiny_config
+    from tests.tiny_training import tiny_config
 
     return replace(tiny_config(dataset, out, epochs=1, max_batches=2, batch_size=batch_size,
                                augment=False, dice_weight=0.0, precision="fp32",

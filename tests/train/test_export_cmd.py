@@ -14,12 +14,12 @@ import torch
 from paintlabel.errors import PaintlabelError
 from paintlabel.train.export import export_onnx
 from paintlabel.train.run_folder import load_run
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 
 
-def test_export_writes_a_model_folder_that_agrees_with_torch(run, tmp_path):
+def test_export_writes_a_model_folder_that_agrees_with_torch(tiny_run, tmp_path):
     ort = pytest.importorskip("onnxruntime")
-    source, _ = run
+    source, _ = tiny_run
     copy = tmp_path / "run"
     shutil.copytree(source, copy)  # the package's run is shared: export into a copy
     for name in ("model.onnx", "onnx.json"):  # what train exported: export must redo it
@@ -52,7 +52,7 @@ def test_export_writes_a_model_folder_that_agrees_with_torch(run, tmp_path):
     assert before == {name: (copy / name).read_bytes() for name in ("model.onnx", "onnx.json")}
 
 
-def test_export_of_what_is_not_a_run_is_one_line_and_writes_nothing(run, tmp_path):
+def test_export_of_what_is_not_a_run_is_one_line_and_writes_nothing(tiny_run, tmp_path):
     empty = tmp_path / "empty"
     empty.mkdir()
     assert_clean_error(run_cli("export", empty), "not a paintlabel run folder (no model.pt)")
@@ -65,7 +65,7 @@ def test_export_of_what_is_not_a_run_is_one_line_and_writes_nothing(run, tmp_pat
         export_onnx(tmp_path / "missing")
     old = tmp_path / "old"
     old.mkdir()
-    saved = torch.load(run[0] / "model.pt", weights_only=False)
+    saved = torch.load(tiny_run[0] / "model.pt", weights_only=False)
     torch.save({**saved, "format": 0}, old / "model.pt")
     with pytest.raises(PaintlabelError, match="another paintlabel version"):
         export_onnx(old)

@@ -1,10 +1,10 @@
-"""The operating point: per-class thresholds chosen on validation (thresholds.json), the
-metrics at them, and ``segment`` / ``paintlabel predict`` selecting grasps at them."""
+"""The operating point: per-class thresholds chosen on validation (thresholds.json) and the
+metrics at them. (``segment`` / ``paintlabel predict`` selecting at them:
+tests/predict/test_operating_point.py.)"""
 
 from __future__ import annotations
 
 import json
-import shutil
 
 import cv2
 import numpy as np
@@ -12,17 +12,6 @@ import pytest
 import torch
 from torch.utils.data import DataLoader
 
-from paintlabel.grasp.inputs import binary
-from paintlabel.io.png import decode_png, encode_png
-from paintlabel.predict.config import PredictConfig
-from paintlabel.predict.segmenter import (
-    load_segmenter,
-    operating_maps,
-    probabilities,
-    segment,
-    to_uint8,
-)
-from paintlabel.predict.stage import depth_images, predict
 from paintlabel.train.config import from_dict
 from paintlabel.train.data import LabelsDataset
 from paintlabel.train.metrics import (
@@ -81,8 +70,8 @@ def nearest_half(candidates):
     return min(candidates, key=lambda t: (abs(t - 0.5), t))
 
 
-def test_thresholds_are_the_validation_iou_maximisers(run):
-    out, summary = run
+def test_thresholds_are_the_validation_iou_maximisers(tiny_run):
+    out, summary = tiny_run
     document = json.loads((out / "thresholds.json").read_text())
     assert document["chosen_on"] == "validation" and set(document["criterion"]) == set(
         MASK_CLASSES)
@@ -101,8 +90,8 @@ def test_thresholds_are_the_validation_iou_maximisers(run):
         assert document[name] == expected, name
 
 
-def test_metrics_report_validation_and_test_at_the_operating_point(run):
-    out, _ = run
+def test_metrics_report_validation_and_test_at_the_operating_point(tiny_run):
+    out, _ = tiny_run
     metrics = json.loads((out / "metrics.json").read_text())
     thresholds = json.loads((out / "thresholds.json").read_text())
     assert metrics["thresholds"] == {name: thresholds[name] for name in MASK_CLASSES}
@@ -154,102 +143,3 @@ def test_histogram_counts_equal_direct_counts_and_the_choice_is_known():
     nothing = SegmentationMetrics(stride=1, corner_thresholds=CORNER_GRID)
     nothing.add(np.zeros((1, 3, 8, 8), np.float32), np.zeros((1, 3, 8, 8), np.float32))
     assert choose_thresholds(nothing) == dict.fromkeys(MASK_CLASSES, 0.5)
-
-
-def test_operating_maps_threshold_at_one_half_exactly_where_p_exceeds_t():
-    rng = np.random.default_rng(1)
-    p = rng.random((3, 50, 60)).astype(np.float32)
-    thresholds = {"corner": 0.9, "outer_edge": 0.0625, "inner_edge": 0.37}
-    for c, name in enumerate(MASK_CLASSES):  # values at and next to the threshold
-        t = np.float32(thresholds[name])
-        p[c, 0, :3] = [t, np.nextafter(t, np.float32(1)), np.nextafter(t, np.float32(0))]
-    maps = operating_maps(p, thresholds)
-    for c, name in enumerate(MASK_CLASSES):
-        assert np.array_equal(binary(maps[c]), p[c] > thresholds[name]), name
-        assert np.all(np.diff(maps[c].ravel()[np.argsort(p[c].ravel(), kind="stable")]
-                              .astype(int)) >= 0)  # monotone in p
-    plain = operating_maps(p, dict.fromkeys(MASK_CLASSES, 0.5))
-    assert np.array_equal(plain, to_uint8(p))  # 0.5 everywhere: the 8-bit probabilities
-
-
-def copy_run(out, tmp_path, thresholds):
-    copy = tmp_path / "run"
-    shutil.copytree(out, copy)
-    if thresholds is None:
-        (copy / "thresholds.json").unlink()
-    else:
-        document = json.loads((copy / "thresholds.json").read_text())
-        (copy / "thresholds.json").write_text(json.dumps({**document, **thresholds}))
-    return copy
-
-
-def outer_pixels(run_dir, depths):
-    segmenter = load_segmenter(run_dir)
-    found = []
-    for _, depth in depths:
-        observation = segment(segmenter, depth)
-        p = probabilities(segmenter, depth)
-        mask = binary(observation.outer)
-        assert np.array_equal(mask, p[1] > segmenter.thresholds["outer_edge"])
-        found.append(int(mask.sum()))
-    return segmenter, sum(found)
-
-
-def test_segment_and_predict_select_at_the_runs_thresholds(run, tiny_dataset, tmp_path):
-    out, _ = run
-    frames = tiny_dataset.parent / "frames" / "tiny"
-    depths = list(depth_images(frames))[:4]
-    high = dict.fromkeys(MASK_CLASSES, 0.99)
-    low = {"corner": 0.01, "outer_edge": 0.01, "inner_edge": 0.99}  # no outer/inner overlap
-    strict, loose = (copy_run(out, tmp_path / name, values)
-                     for name, values in (("high", high), ("low", low)))
-    segmenter, few = outer_pixels(strict, depths)
-    assert segmenter.thresholds == high and segmenter.thresholds_chosen
-    _, many = outer_pixels(loose, depths)
-    assert few < many
-    records = {}
-    for name, run_dir, values in (("high", strict, high), ("low", loose, low)):
-        target = tmp_path / f"pred-{name}"
-        summary = predict(PredictConfig(model=run_dir, source=frames, out=target,
-                                        progress=False))
-        used = json.loads((target / "predict.json").read_text())
-        assert used["thresholds"] == values and used["thresholds_from"] == "thresholds.json"
-        assert "outer_edge 0.990" in summary.line() or "outer_edge 0.010" in summary.line()
-        records[name] = [json.loads(line) for line in
-                         (target / "predictions.jsonl").read_text().splitlines()]
-        # the PNGs stay true probabilities, whatever the thresholds
-        first = records[name][0]["name"]
-        png = decode_png((target / f"{first}.outer_edge.png").read_bytes())
-        depth = dict(depth_images(frames))[first]
-        assert np.array_equal(png, to_uint8(probabilities(load_segmenter(run_dir), depth)[1]))
-    assert records["high"] != records["low"]  # the grasps follow the thresholds
-
-
-def test_a_run_without_thresholds_predicts_at_one_half(run, tiny_dataset, tmp_path):
-    out, _ = run
-    old = copy_run(out, tmp_path, None)
-    segmenter = load_segmenter(old)
-    assert segmenter.thresholds == dict.fromkeys(MASK_CLASSES, 0.5)
-    assert not segmenter.thresholds_chosen
-    frames = tiny_dataset.parent / "frames" / "tiny"
-    name, depth = next(depth_images(frames))
-    observation = segment(segmenter, depth)
-    p = probabilities(segmenter, depth)
-    for c, mask in enumerate((observation.corner, observation.outer, observation.inner)):
-        assert np.array_equal(binary(mask), p[c] > 0.5)
-    target = tmp_path / "pred"
-    predict(PredictConfig(model=old, source=frames, out=target, progress=False))
-    used = json.loads((target / "predict.json").read_text())
-    assert used["thresholds"] == dict.fromkeys(MASK_CLASSES, 0.5)
-    assert used["thresholds_from"] == "default"
-
-
-def test_a_bad_thresholds_file_is_one_clear_line(run, tmp_path):
-    from tests.extract.helpers import assert_clean_error, run_cli
-
-    out, _ = run
-    bad = copy_run(out, tmp_path, {"outer_edge": 1.5})
-    png = tmp_path / "one.png"
-    png.write_bytes(encode_png(np.full((288, 320), 700, np.uint16)))
-    assert_clean_error(run_cli("predict", png, "--model", bad, "--out", tmp_path / "p"),
-                       "'outer_edge': must be a probability in (0, 1)")

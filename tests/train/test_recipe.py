@@ -15,7 +15,7 @@ from paintlabel.train import recipe
 from paintlabel.train.config import Preprocess, TrainConfig, from_dict, preset_config
 from paintlabel.train.loop import train
 from paintlabel.train.preprocess import HEIGHT_SCALE_MM, prepare_depth
-from tests.train.conftest import tiny_config
+from tests.tiny_training import tiny_config
 
 CPU_RECIPE = dict(lr_schedule="onecycle", learning_rate=3e-3, dice_weight=1.0,
                   precision="bf16")

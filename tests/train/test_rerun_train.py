@@ -8,8 +8,8 @@ from paintlabel.train.rerun_train import train_layout
 from tests.rerun_helpers import Recording, assert_views_have_data, packed_rgb
 
 
-def test_curves_and_validation_captures(run):
-    out, _ = run
+def test_curves_and_validation_captures(tiny_run):
+    out, _ = tiny_run
     recording = Recording(out / "train.rrd")
     history = json.loads((out / "metrics.json").read_text())["history"]
     # one point per epoch, the value metrics.json holds for it
@@ -30,10 +30,10 @@ def test_curves_and_validation_captures(run):
     assert_views_have_data(train_layout([int(index)]), recording)
 
 
-def test_view_of_a_run_is_its_train_recording(run, tmp_path):
-    from tests.extract.helpers import run_cli
+def test_view_of_a_run_is_its_train_recording(tiny_run, tmp_path):
+    from tests.helpers import run_cli
 
-    out, _ = run
+    out, _ = tiny_run
     saved = tmp_path / "run.rrd"
     result = run_cli("view", out, "--save", saved)
     assert result.returncode == 0, result.stderr

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 
-from tests.extract.helpers import run_cli
+from tests.helpers import run_cli
 
 
 def test_the_file_refines_the_preset_and_typed_options_win(tiny_dataset, tmp_path):

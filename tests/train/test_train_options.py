@@ -8,10 +8,9 @@ from __future__ import annotations
 import json
 import shutil
 
-from tests.cli.helpers import run_cli_here
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli, run_cli_here
 
-# the tiny run's network and preprocessing (tests/train/conftest.py tiny_config) as options
+# the tiny run's network and preprocessing (tests/tiny_training.py tiny_config) as options
 TINY = ("--width", "4", "--depth", "2", "--crop", "none", "--stride", "4")
 
 
@@ -80,9 +79,9 @@ def test_a_crop_larger_than_the_images_is_one_line_and_writes_nothing(tiny_datas
     assert not out.exists()
 
 
-def test_resume_with_another_network_or_preprocessing_is_refused(run, tiny_dataset, tmp_path):
+def test_resume_with_another_network_or_preprocessing_is_refused(tiny_run, tiny_dataset, tmp_path):
     copy = tmp_path / "run"
-    shutil.copytree(run[0], copy)  # the package's run is shared: try to resume a copy
+    shutil.copytree(tiny_run[0], copy)  # the package's run is shared: try to resume a copy
     before = {p.name: p.read_bytes() for p in copy.iterdir()}
     wider = ["--width", "8", *TINY[2:]]
     result = run_cli("train", tiny_dataset, *wider, "--resume", "--out", copy, "--epochs", "3",

@@ -1,5 +1,6 @@
-"""``paintlabel train`` end to end on a tiny dataset: the run folder, resume, ONNX, predict,
-torchrun with two CPU processes, bad input."""
+"""``paintlabel train`` end to end on a tiny dataset: the run folder, resume, ONNX, torchrun
+with two CPU processes, bad input. (Predicting with the run: tests/predict/
+test_predict_on_a_run.py.)"""
 
 import json
 import os
@@ -10,15 +11,14 @@ import numpy as np
 import pytest
 import torch
 
-from paintlabel.io.png import encode_png
 from paintlabel.train.loop import train
 from paintlabel.train.run_folder import load_run
-from tests.extract.helpers import assert_clean_error, run_cli
-from tests.train.conftest import tiny_config
+from tests.helpers import assert_clean_error, run_cli
+from tests.tiny_training import tiny_config
 
 
-def test_the_run_folder_is_complete(run):
-    out, summary = run
+def test_the_run_folder_is_complete(tiny_run):
+    out, summary = tiny_run
     for name in ("config.json", "model.pt", "metrics.json", "model.onnx", "train.rrd",
                  "checkpoint.pt", "thresholds.json", "onnx.json"):
         assert (out / name).is_file(), name
@@ -35,8 +35,8 @@ def test_the_run_folder_is_complete(run):
     assert 0 <= metrics["training"]["loader_share"] <= 1
 
 
-def test_resume_continues_without_losing_or_repeating_an_epoch(tiny_dataset, tmp_path, run):
-    out, _ = run
+def test_resume_continues_without_losing_or_repeating_an_epoch(tiny_dataset, tmp_path, tiny_run):
+    out, _ = tiny_run
     partial = tmp_path / "partial"
     train(tiny_config(tiny_dataset, partial, epochs=1))
     resumed = train(tiny_config(tiny_dataset, partial, epochs=2, resume=True))
@@ -48,9 +48,9 @@ def test_resume_continues_without_losing_or_repeating_an_epoch(tiny_dataset, tmp
         assert torch.equal(whole[key], again[key]), key
 
 
-def test_onnx_runtime_matches_pytorch(run):
+def test_onnx_runtime_matches_pytorch(tiny_run):
     ort = pytest.importorskip("onnxruntime")
-    out, _ = run
+    out, _ = tiny_run
     model, _ = load_run(out)
     x = np.random.default_rng(0).random((2, 1, *model.input_shape)).astype(np.float32)
     session = ort.InferenceSession(str(out / "model.onnx"))
@@ -60,51 +60,9 @@ def test_onnx_runtime_matches_pytorch(run):
     assert np.abs(onnx_out - torch_out).max() < 1e-4
 
 
-def test_predict_on_a_labels_dataset_and_a_png(run, tiny_dataset, tmp_path):
-    png = tmp_path / "one.png"
-    png.write_bytes(encode_png(np.full((288, 320), 700, np.uint16)))
-    _predict_on(run[0], ((tiny_dataset, None), (png, 1)), tmp_path)
-
-
-@pytest.mark.slow  # 72 predictions in two more processes: about 40 s (frames are also
-# predicted on in tests/predict/test_rerun_predict.py)
-def test_predict_on_frames_and_recordings(run, tiny_dataset, tmp_path):
-    workspace = tiny_dataset.parent
-    _predict_on(run[0], ((workspace / "frames" / "tiny", 36),
-                         (workspace / "recordings" / "tiny.mkv", 36)), tmp_path)
-
-
-def _predict_on(out, sources, tmp_path) -> None:
-    for source, count in sources:
-        target = tmp_path / f"pred-{source.name}"
-        result = run_cli("predict", source, "--model", out, "--out", target)
-        assert result.returncode == 0, result.stderr
-        lines = (target / "predictions.jsonl").read_text().splitlines()
-        assert count is None or len(lines) == count
-        first = json.loads(lines[0])["name"]
-        for suffix in ("corner.png", "outer_edge.png", "inner_edge.png", "grasp.json",
-                       "overlay.png"):
-            assert (target / f"{first}.{suffix}").is_file()
-
-
-def test_bad_input_is_one_clear_line(run, tiny_dataset, tmp_path):
-    out, _ = run
+def test_bad_input_is_one_clear_line(tiny_run, tiny_dataset, tmp_path):
+    out, _ = tiny_run
     assert_clean_error(run_cli("train", tmp_path, "--out", tmp_path / "r"), "labels/1")
-    wrong = tmp_path / "wrong.png"
-    wrong.write_bytes(encode_png(np.zeros((10, 12), np.uint16)))
-    # the old form 'predict RUN INPUT' (= 'predict INPUT --model RUN') still works
-    assert_clean_error(run_cli("predict", out, wrong, "--out", tmp_path / "p"),
-                       "network expects input")
-    rgb = tmp_path / "rgb.png"
-    rgb.write_bytes(encode_png(np.zeros((288, 320, 3), np.uint8)))
-    assert_clean_error(run_cli("predict", rgb, "--model", out, "--out", tmp_path / "q"),
-                       "not a 16-bit single-channel depth PNG")
-    old = tmp_path / "old-run"
-    old.mkdir()
-    saved = torch.load(out / "model.pt", weights_only=False)
-    torch.save({**saved, "format": 0}, old / "model.pt")
-    assert_clean_error(run_cli("predict", wrong, "--model", old, "--out", tmp_path / "s"),
-                       "another paintlabel version")
     # (the default crop is NFOV_UNBINNED's: refused first on this 2x2-binned dataset)
     assert_clean_error(run_cli("train", tiny_dataset, "--out", out), "does not fit")
     assert_clean_error(run_cli("train", tiny_dataset, "--out", out, "--crop", "none"),

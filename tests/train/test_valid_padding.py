@@ -15,7 +15,7 @@ from paintlabel.predict.stage import depth_images
 from paintlabel.train.config import PRESETS, NetworkConfig
 from paintlabel.train.loop import train
 from paintlabel.train.unet import UNet, build_model, mirror_pad, valid_border, valid_input_size
-from tests.train.conftest import tiny_config
+from tests.tiny_training import tiny_config
 
 SIZES = [(243, 255), (37, 50), (101, 64), (16, 17), (1, 5)]
 

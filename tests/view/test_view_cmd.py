@@ -9,7 +9,7 @@ from paintlabel.extract import ExtractConfig, extract
 from paintlabel.extract.rerun_frames import frames_layout
 from paintlabel.label import LabelConfig, SplitRule, label
 from paintlabel.label.rerun_labels import label_layout
-from tests.extract.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, run_cli
 from tests.rerun_helpers import Recording, assert_views_have_data
 
 
