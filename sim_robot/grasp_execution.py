@@ -31,7 +31,6 @@ import numpy as np
 from sim_robot.grasp_outcome import GraspOutcome, GraspStatus
 from sim_robot.grasp_settings import ATTACHED, FRICTION, ExecutionSettings, SlideGrasp
 from sim_robot.pinch import (
-    PAD_THICKNESS_M,
     PadSettings,
     PinchedPoints,
     between_pads,
@@ -200,7 +199,7 @@ def execute_grasp(scene: ClothScene, arm: Sawyer, grasp: SlideGrasp,
         (post[:3, 3].copy(), post[:3, :3])
     # the poses put the inner fingertip at the grasp point; the outer corner hangs lower, so
     # both poses are shifted to put that corner ``tip_clearance`` over the table
-    lowest = start[2] - (grasp.finger_gap_m / 2 + PAD_THICKNESS_M) * rotation[2, 0]
+    lowest = start[2] - (grasp.finger_gap_m / 2 + arm.pad_shape.thickness_m) * rotation[2, 0]
     lift = settings.table_z_m + settings.tip_clearance_m - lowest
     start[2] += lift
     end[2] += lift

@@ -17,21 +17,18 @@ import numpy as np
 from sim_robot.robot import Sawyer
 from sim_robot.scene import ClothScene
 
-__all__ = ["PAD_HALF_WIDTH_M", "PAD_LENGTH_M", "PAD_THICKNESS_M", "PadSettings", "PinchedPoints",
-           "between_pads", "edge_pinch", "pad_contacts", "pinched_points"]
-
-PAD_HALF_WIDTH_M = 0.010  # the pads' half extent along the gripper's y
-PAD_LENGTH_M = 0.070  # from the finger base to the fingertip, along z
-PAD_THICKNESS_M = 0.003
+__all__ = ["PadSettings", "PinchedPoints", "between_pads", "edge_pinch", "pad_contacts",
+           "pinched_points"]
 
 
 def _inner_face_contacts(scene: ClothScene, arm: Sawyer):
     """(contact index, pad side 0/1, cloth slot) of every active cloth contact on a pad's
     inner face."""
-    model, data = scene.model, scene.data
-    pads = (model.geom(arm.prefix + "pad_pos").id, model.geom(arm.prefix + "pad_neg").id)
+    data = scene.data
+    pads = arm.pad_geoms
     tcp, rotation = arm.grasp_pose(data)
-    inner = arm.gripper_opening(data) / 2 + PAD_THICKNESS_M / 2  # |x| beyond: outside a pad
+    # |x| beyond: outside a pad
+    inner = arm.gripper_opening(data) / 2 + arm.pad_shape.thickness_m / 2
     for i in range(data.ncon):
         contact = data.contact[i]
         if contact.dist > contact.includemargin or 0 not in contact.flex:
@@ -131,11 +128,11 @@ def between_pads(scene: ClothScene, arm: Sawyer) -> np.ndarray:
     tcp, rotation = arm.grasp_pose(scene.data)
     local = (scene.positions() - tcp) @ rotation
     opening = arm.gripper_opening(scene.data)
-    slack = scene.config.cloth.spacing_m / 2
+    slack, pad = scene.config.cloth.spacing_m / 2, arm.pad_shape
     thick = 2 * scene.config.cloth.radius_m + 0.001
     inside = ((np.abs(local[:, 0]) <= opening / 2 + thick)
-              & (np.abs(local[:, 1]) <= PAD_HALF_WIDTH_M + slack)
-              & (local[:, 2] >= -PAD_LENGTH_M - slack) & (local[:, 2] <= slack))
+              & (np.abs(local[:, 1]) <= pad.half_width_m + slack)
+              & (local[:, 2] >= -pad.length_m - slack) & (local[:, 2] <= slack))
     return np.flatnonzero(inside)
 
 
@@ -167,7 +164,7 @@ class PadSettings:
 
     def __init__(self, model: mujoco.MjModel, arm: Sawyer):
         self.model = model
-        self.pads = np.array([model.geom(arm.prefix + name).id for name in ("pad_pos", "pad_neg")])
+        self.pads = np.array(arm.pad_geoms)
         self.gripper = arm.gripper_actuator
         self.saved = (model.opt.timestep, model.opt.cone, model.opt.impratio,
                       model.actuator_forcerange[self.gripper].copy(),

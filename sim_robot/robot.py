@@ -28,7 +28,8 @@ from paintlabel.errors import PaintlabelError
 from sim_robot.config import SceneConfig
 from sim_robot.scene import scene_xml
 
-__all__ = ["HOME_Q", "PARK_Q", "SAWYER_XML", "IKResult", "Mount", "Sawyer", "UnreachablePose",
+__all__ = ["HOME_Q", "PARK_Q", "SAWYER_XML", "IKResult", "Mount", "PadShape", "Sawyer",
+           "UnreachablePose",
            "attach_sawyer", "cloth_world_with_sawyer", "sawyer_world"]
 
 SAWYER_XML = Path(__file__).parent / "robots" / "sawyer" / "sawyer.xml"
@@ -54,6 +55,23 @@ SEED_OFFSETS = np.vstack([
     [0, 0, 0, 0, 0, 0, -math.pi], [0, -0.4, 0, 0.4, 0, 0.6, 0],
     [0, 0.5, 0, -0.8, 0, 0.3, -math.pi],
     np.random.default_rng(7).uniform(-1.2, 1.2, (8, 7))])
+
+
+@dataclass(frozen=True)
+class PadShape:
+    """The fingertip pads' box (geoms ``pad_pos`` and ``pad_neg`` of sawyer.xml), read from
+    the compiled model so the pinch's geometry is the one the physics uses."""
+
+    thickness_m: float  # across the closing line (the gripper's x)
+    half_width_m: float  # half the extent along the gripper's y
+    length_m: float  # along the fingers (z), from the finger base to the fingertip
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel, pads: tuple[int, int]) -> PadShape:
+        half = model.geom_size[pads[0]]
+        if not np.array_equal(half, model.geom_size[pads[1]]):
+            raise ValueError("the two pads of the gripper differ in size")
+        return cls(2 * float(half[0]), float(half[1]), 2 * float(half[2]))
 
 
 class UnreachablePose(PaintlabelError):
@@ -214,6 +232,9 @@ class Sawyer:
         self.lower, self.upper = np.array([model.jnt_range[j.id] for j in joints]).T
         self.arm_actuators = np.array([model.actuator(f"{prefix}a{i}").id for i in range(7)])
         self.gripper_actuator = model.actuator(prefix + "gripper").id
+        # (+x jaw, -x jaw), the grasp frame's sides 0 and 1
+        self.pad_geoms = (model.geom(prefix + "pad_pos").id, model.geom(prefix + "pad_neg").id)
+        self.pad_shape = PadShape.of(model, self.pad_geoms)
         # the servo target past closed that close_gripper squeezes with: the bottom of the
         # model's ctrlrange (-5 mm: kp 10^4 N/m x 5 mm = 50 N, the WSG-32's largest grip
         # force, so the servo saturates at any grip force it can be set to)

@@ -15,7 +15,7 @@ from sim_robot.cloth import MAX_VERTICES, MIN_VERTICES, ClothConfig
 from sim_robot.gl import check_gl
 from sim_robot.grasp_execution import CLOSE_TARGET_M
 from sim_robot.grasp_settings import PREGRASP_HEIGHT_M, ExecutionSettings
-from sim_robot.robot import Sawyer, sawyer_world
+from sim_robot.robot import SAWYER_XML, PadShape, Sawyer, sawyer_world
 from tests.conftest import REPO
 
 
@@ -65,3 +65,13 @@ def test_one_gl_check_with_one_message(monkeypatch):
               if path.name != "gl.py"
               and re.search(r"GLContext|libegl|libosmesa", path.read_text())]
     assert others == []
+
+
+def test_the_pad_shape_is_read_from_the_model():
+    # the model's pads as sawyer.xml defines them: 3 mm thick, 2 cm wide, 7 cm long
+    assert Sawyer(sawyer_world()).pad_shape == PadShape(0.003, 0.01, 0.07)
+    # and another model's pads, not numbers of its own
+    spec = mujoco.MjSpec.from_file(str(SAWYER_XML))
+    for name in ("pad_pos", "pad_neg"):
+        spec.geom(name).size = [0.002, 0.012, 0.03]
+    assert Sawyer(spec.compile(), prefix="").pad_shape == PadShape(0.004, 0.012, 0.06)
