@@ -17,6 +17,7 @@ from pathlib import Path
 from paintlabel.errors import PaintlabelError
 
 SCREENSHOT_SIZE = "1600x1000"
+VULKAN_HINT = "on Debian, apt install mesa-vulkan-drivers libvulkan1"
 
 
 def has_display() -> bool:
@@ -70,7 +71,7 @@ def screenshot(files: list[Path], png: Path, wait_s: float = 10.0, at: str | Non
                                  extra_args=["--window-size", SCREENSHOT_SIZE])
     except Exception as exc:  # rerun raises plain RuntimeErrors for a missing viewer
         raise PaintlabelError(f"cannot start the headless viewer ({exc}); it needs Vulkan: "
-                              "on Debian, apt install mesa-vulkan-drivers libvulkan1") from None
+                              f"{VULKAN_HINT}") from None
     try:
         for path in files:
             viewer.open(str(path.resolve()))
@@ -83,8 +84,9 @@ def screenshot(files: list[Path], png: Path, wait_s: float = 10.0, at: str | Non
         partial = png.with_name(f".{png.name}.partial.png")
         viewer.save_screenshot(str(partial))
         os.replace(partial, png)
-    except Exception as exc:
-        raise PaintlabelError(f"the headless viewer failed ({exc})", png) from None
+    except Exception as exc:  # the viewer process died: most often it found nothing to draw with
+        raise PaintlabelError(f"the headless viewer failed ({exc}); it draws through Vulkan "
+                              f"or a GL it can render with: {VULKAN_HINT}", png) from None
     finally:
         with contextlib.suppress(Exception):  # already gone: nothing to stop
             viewer.quit()

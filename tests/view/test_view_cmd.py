@@ -3,6 +3,8 @@ display here) and read back; and its clear errors."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from paintlabel.extract import ExtractConfig, extract
@@ -108,7 +110,11 @@ def test_without_a_display_the_recording_is_written_where_the_user_is(frames, tm
 def test_a_screenshot_is_drawn_headless(frames, tmp_path):
     png = tmp_path / "shot.png"
     result = run_cli("view", frames, "--screenshot", png, "--wait", "6", "--at", "3")
-    if result.returncode == 2 and "Vulkan" in result.stderr:
+    # without a Vulkan driver the viewer may still start on GL, then die drawing: only a
+    # machine with no driver at all may skip, and only with the product's own hint
+    drivers = [p for folder in ("/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d")
+               for p in Path(folder).glob("*.json")]
+    if result.returncode == 2 and "Vulkan" in result.stderr and not drivers:
         pytest.skip("no Vulkan driver (Debian: mesa-vulkan-drivers libvulkan1)")
     assert result.returncode == 0, result.stderr
     from paintlabel.io.png import decode_png
