@@ -1,6 +1,6 @@
 """The README's one test command, .ci/run and the oracle's skip message agree: the command
 makes the SDK's side environment (sdk_env.SETUP) before it runs pytest, installs with the
-tested constraints, and CI then runs the simulation tests perturbed."""
+tested constraints, and CI then runs the simulation tests perturbed and the slow tests."""
 
 import re
 
@@ -19,9 +19,10 @@ def readme_test_command() -> str:
 def test_ci_runs_exactly_the_readmes_command_which_sets_up_the_sdk():
     command = readme_test_command()
     ci = (REPO / ".ci" / "run").read_text().strip().splitlines()
-    assert command in ci  # then only CI's own checks: the perturbed simulation tests
+    assert command in ci  # then only CI's own checks: the perturbed simulation tests, the slow
     after = [line for line in ci[ci.index(command) + 1:] if not line.startswith("#")]
-    assert after == [f"{PERTURB_ENV}=1e-9 .venv/bin/pytest tests/sim_robot tests/eval_grasp"]
+    assert after == [f"{PERTURB_ENV}=1e-9 .venv/bin/pytest tests/sim_robot tests/eval_grasp",
+                     ".venv/bin/pytest -m slow"]
     assert command.index(SETUP) < command.index(".venv/bin/pytest")
     assert f"`{SETUP}`" in (REPO / "README.md").read_text().replace("\n  ", " ")
 
