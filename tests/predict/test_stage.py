@@ -84,15 +84,31 @@ def test_the_old_form_is_the_model_option(tiny_run, model_folder, depth_png, tmp
 
 
 def test_the_model_can_come_from_the_config_file(model_folder, depth_png, tmp_path):
+    # a shipped default that is another folder, so that a run ignoring the file's model
+    # (and running the default) is told apart by predict.json's "model"
+    shipped = tmp_path / "models"
+    shutil.copytree(model_folder, shipped / "shipped-default")
+    env = {MODELS_ENV: str(shipped)}
     settings = tmp_path / "predict.toml"
     settings.write_text(f"model = {str(model_folder)!r}\nsource = {str(depth_png)!r}\n"
                         f"out = {str(tmp_path / 'p')!r}\n")
-    result = run_cli("predict", "--config", settings)
+    result = run_cli("predict", "--config", settings, env=env)
     assert result.returncode == 0, result.stderr
-    assert (tmp_path / "p" / "predict.json").is_file()
-    # a typed INPUT beats the file's source
+    used = json.loads((tmp_path / "p" / "predict.json").read_text())
+    assert used["model"] == str(model_folder), used["model"]
+    assert (tmp_path / "p" / f"{depth_png.stem}.grasp.json").is_file()
+    # a typed INPUT beats the file's source; the file's model still holds
     other = tmp_path / "other.png"
     shutil.copy(depth_png, other)
-    result = run_cli("predict", other, "--config", settings, "--out", tmp_path / "q")
+    result = run_cli("predict", other, "--config", settings, "--out", tmp_path / "q", env=env)
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "q" / "other.grasp.json").is_file()
+    used = json.loads((tmp_path / "q" / "predict.json").read_text())
+    assert used["model"] == str(model_folder), used["model"]
+    # and without the file's model line the shipped default runs: what the checks above
+    # tell apart
+    settings.write_text(f"source = {str(depth_png)!r}\nout = {str(tmp_path / 'd')!r}\n")
+    result = run_cli("predict", "--config", settings, env=env)
+    assert result.returncode == 0, result.stderr
+    used = json.loads((tmp_path / "d" / "predict.json").read_text())
+    assert used["model"] == str(shipped / "shipped-default"), used["model"]
