@@ -1,11 +1,17 @@
 """Contiguous time blocks dealt 4:1:1, deterministic for a seed, with guard gaps."""
 
+import json
+import re
 from collections import Counter
 
+import numpy as np
 import pytest
 
 from paintlabel.errors import PaintlabelError
+from paintlabel.label.config import LabelConfig
 from paintlabel.label.splits import SplitRule
+from tests.conftest import REPO
+from tests.helpers import run_cli_here
 
 
 def blocks(rule, recording, count):
@@ -78,3 +84,59 @@ def test_the_guard_drops_frames_at_borders_between_different_splits_only():
 def test_impossible_rules_are_refused(rule):
     with pytest.raises(PaintlabelError):
         rule.validate()
+
+
+def documented_guard_seconds() -> float:
+    """The default ``--guard-seconds`` as docs/contracts.md (the labels contract) and the
+    README's option table state it; the two must agree."""
+    contract = (REPO / "docs" / "contracts.md").read_text()
+    stated = re.findall(r"`--guard-seconds`,\s+default\s+([0-9.]+)", contract)
+    readme = (REPO / "README.md").read_text()
+    table = re.findall(r"`--guard-seconds G`, `--seed N` \| splits \(below\); defaults "
+                       r"([0-9.]+), ([0-9.]+), ([0-9.]+)", readme)
+    assert len(stated) == 1 and len(table) == 1, (stated, table)
+    assert float(stated[0]) == float(table[0][1]), (stated, table)
+    return float(stated[0])
+
+
+def test_the_default_guard_is_the_documented_one(make_frames, tmp_path, capsys):
+    guard = documented_guard_seconds()
+    assert guard > 0  # the docs promise a gap: near-identical neighbours in no two splits
+    assert SplitRule().guard_seconds == guard
+    assert LabelConfig().split.guard_seconds == guard
+    # and what `paintlabel label` records when no split option is typed
+    frames = make_frames("rec", captures=3)
+    out = tmp_path / "labels"
+    result = run_cli_here(capsys, "label", frames.parent, "--out", out)
+    assert result.returncode == 0, result.stderr
+    rule = json.loads((out / "meta" / "info.json").read_text())["split_rule"]
+    assert rule["guard_seconds"] == guard and rule["block_seconds"] == 5.0
+
+
+def test_the_default_guard_leaves_a_gap_between_blocks_of_different_splits():
+    """Two minutes at 30 fps under the default rule: at each border between blocks of two
+    different splits the nearest captures of the two are at least the guard apart (about
+    guard x fps captures left out); where neighbouring blocks share a split, none is."""
+    rule, fps = SplitRule(), 30
+    guard = documented_guard_seconds()
+    times = np.arange(120 * fps) / fps
+    splits = [rule.assign("rec", t) for t in times]
+    deal = blocks(rule, "rec", int(times[-1] // rule.block_seconds) + 1)
+    borders = {"different": 0, "same": 0}
+    for block in range(1, len(deal)):
+        border = block * rule.block_seconds
+        before = [t for t, s in zip(times, splits, strict=True)
+                  if border - rule.block_seconds <= t < border and s is not None]
+        after = [t for t, s in zip(times, splits, strict=True)
+                 if border <= t < border + rule.block_seconds and s is not None]
+        gap = min(after) - max(before)
+        if deal[block - 1] != deal[block]:
+            borders["different"] += 1
+            assert gap >= guard - 1e-9, (border, gap)
+            left_out = sum(1 for t, s in zip(times, splits, strict=True)
+                           if abs(t - border) <= guard and s is None)
+            assert abs(left_out - guard * fps) <= 1, (border, left_out)
+        else:
+            borders["same"] += 1
+            assert gap == pytest.approx(1 / fps), (border, gap)
+    assert borders["different"] > 5 and borders["same"] > 0, borders  # both kinds were seen
