@@ -38,7 +38,7 @@ from sim_robot.pinch import (
     pad_contacts,
     pinched_points,
 )
-from sim_robot.robot import JOINT_SPEED_LIMITS, PARK_Q, Sawyer
+from sim_robot.robot import JOINT_SPEED_LIMITS, Sawyer
 from sim_robot.scene import ClothScene
 
 __all__ = ["ATTACHED", "FRICTION", "ExecutionSettings", "GraspOutcome", "GraspStatus",
@@ -266,9 +266,9 @@ def _start(driver: _Driver, q_above: np.ndarray, gap: float) -> bool:
     arm.set_grip_force(driver.settings.grip_force_n)
     arm.command_gripper(data, gap)
     if driver.settings.start_from_park:
-        arm.set_arm_q(data, PARK_Q)
+        arm.set_arm_q(data, arm.park_q)
         driver.snapshot("park")
-        return driver.move(PARK_Q, q_above)
+        return driver.move(arm.park_q, q_above)
     arm.set_arm_q(data, q_above)
     for jaw in ("jaw_pos", "jaw_neg"):
         data.qpos[arm.model.jnt_qposadr[arm.model.joint(arm.prefix + jaw).id]] = gap / 2

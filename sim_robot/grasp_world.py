@@ -19,7 +19,7 @@ import numpy as np
 from sim_robot.config import SceneConfig
 from sim_robot.episodes import EpisodePlanner, run_episode
 from sim_robot.render import RenderedFrame, SceneRenderer
-from sim_robot.robot import PARK_Q, Sawyer, cloth_world_with_sawyer
+from sim_robot.robot import Sawyer, cloth_world_with_sawyer
 from sim_robot.scene import ClothScene
 
 __all__ = ["DropResult", "GraspWorld"]
@@ -70,7 +70,7 @@ class GraspWorld:
             reach = (self.config.workspace_m - self.config.cloth.side_m) / 2
             scene.place_flat(rng.uniform(-reach, reach, 2) * 0.5,
                              float(rng.uniform(0.0, np.pi / 2)), perturb=False)
-            self.arm.set_arm_q(scene.data, PARK_Q)
+            self.arm.set_arm_q(scene.data, self.arm.park_q)
             self.arm.command_gripper(scene.data, 0.04)
             episode = EpisodePlanner(scene, rng).plan("drop")
             _, problem = run_episode(scene, episode, 1 << 30, 0, 0, 1)

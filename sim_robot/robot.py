@@ -28,28 +28,21 @@ from paintlabel.errors import PaintlabelError
 from sim_robot.config import SceneConfig
 from sim_robot.scene import scene_xml
 
-__all__ = ["HOME_Q", "PARK_Q", "SAWYER_XML", "IKResult", "Mount", "PadShape", "Sawyer",
+__all__ = ["HOME", "PARK", "SAWYER_XML", "IKResult", "Mount", "PadShape", "Sawyer",
            "UnreachablePose",
            "attach_sawyer", "cloth_world_with_sawyer", "sawyer_world"]
 
 SAWYER_XML = Path(__file__).parent / "robots" / "sawyer" / "sawyer.xml"
 PREFIX = "sawyer/"
 ARM_JOINTS = tuple(f"j{i}" for i in range(7))
-# the usual home pose (robosuite, MuJoCo Menagerie): flange 0.45 m ahead, 0.16 m aside and
-# 0.216 m up in the arm-base frame, pointing down
-HOME_Q = np.array([0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161])
-# folded up and back over the base: out of the depth camera's view even with its field of
-# view widened by 30 degrees, and of the color camera's (tests/sim_robot/test_sawyer.py
-# renders both); no link touching another
-PARK_Q = np.array([0.0, -2.7, 0.0, 2.2, 0.0, 2.0, 3.3161])
 # URDF velocity limits (rad/s); MuJoCo has no joint speed limit, so trajectories must keep them
 JOINT_SPEED_LIMITS = np.array([1.74, 1.328, 1.957, 1.957, 3.485, 3.485, 4.545])
 GRIPPER_STROKE_M = 0.068  # pad distance fully open (34 mm per jaw)
 GRIP_FORCE_RANGE_N = (5.0, 50.0)  # the WSG-32's settable grip force
-PEDESTAL_RADIUS_M = 0.09
-PEDESTAL_SETBACK_M = 0.12  # the column's axis behind the base's (see attach_sawyer)
-PLATE_HALF_THICKNESS_M = 0.01
-# IK restarts around HOME_Q: the last joint turned by a half turn, the elbow and wrist moved,
+# the arm's named poses: keyframes of sawyer.xml (its README says where they come from)
+HOME, PARK = "home", "park"
+PEDESTAL_GEOMS = ("pedestal", "pedestal_plate")  # static geoms of sawyer.xml's world body
+# IK restarts around the home pose: the last joint turned by a half turn, the elbow and wrist moved,
 # then deterministic scatter (the same seeds every run, so results are reproducible)
 SEED_OFFSETS = np.vstack([
     [0, 0, 0, 0, 0, 0, -math.pi], [0, -0.4, 0, 0.4, 0, 0.6, 0],
@@ -112,34 +105,43 @@ class Mount:
 
 
 def attach_sawyer(spec: mujoco.MjSpec, mount: Mount, prefix: str = PREFIX) -> None:
-    """Graft the arm (bodies, servos, gripper tendon and coupling) into ``spec`` at ``mount``,
-    every name prefixed, plus a static pedestal from the table top up to the base."""
+    """Graft the arm (bodies, servos, gripper tendon and coupling, keyframes) into ``spec`` at
+    ``mount``, every name prefixed, and its pedestal from the table top up to the base."""
     robot = mujoco.MjSpec.from_file(str(SAWYER_XML))
     # the world's options win (the cloth scene needs its own integrator and step); matching
     # them here only silences MuJoCo's attach-conflict warning
     robot.option.timestep, robot.option.integrator = spec.option.timestep, spec.option.integrator
     frame = spec.worldbody.add_frame(pos=list(mount.position), quat=list(mount.quat()))
     frame.attach_body(robot.body("base"), prefix, "")
-    height = mount.position[2] - 0.01  # 1 cm below the base: clear of l0's rounded bottom
-    if height > 0:
-        # static, so it never touches the table; contype 1 so the arm and the cloth hit it.
-        # The column stands behind the base, a plate under the base bridging to it: a column
-        # right under the base would stand in the depth camera's view (its 65 degrees reach
-        # 0.45 m from the centre at the table top; the plate, 28 cm up, is outside the 0.27 m
-        # the view spans at that height), and the wrist would meet it on grasps at the near edge
-        behind = mount.rotation() @ np.array([-PEDESTAL_SETBACK_M, 0.0, 0.0])
-        column = np.array(mount.position[:2]) + behind[:2]
-        plate_top = height - PLATE_HALF_THICKNESS_M
-        spec.worldbody.add_geom(
-            name=f"{prefix}pedestal", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-            size=[PEDESTAL_RADIUS_M, plate_top / 2, 0], pos=[*column, plate_top / 2],
-            rgba=[0.2, 0.2, 0.2, 1], contype=1, conaffinity=1, group=2)
-        spec.worldbody.add_geom(
-            name=f"{prefix}pedestal_plate", type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[PEDESTAL_SETBACK_M / 2 + PEDESTAL_RADIUS_M, PEDESTAL_RADIUS_M,
-                  PLATE_HALF_THICKNESS_M],
-            pos=[*(np.array(mount.position[:2]) + behind[:2] / 2), plate_top],
-            quat=list(mount.quat()), rgba=[0.2, 0.2, 0.2, 1], contype=1, conaffinity=1, group=2)
+    _place_pedestal(spec, robot, mount, prefix)
+
+
+def _place_pedestal(spec: mujoco.MjSpec, robot: mujoco.MjSpec, mount: Mount,
+                    prefix: str) -> None:
+    """The robot file's pedestal geoms (in the base's frame) added to ``spec``'s world body
+    under ``mount``, the column's bottom moved to the table top (z = 0) whatever the mount's
+    height. Placed by ``Mount.to_world`` rather than through the attach frame: the frame's
+    quaternion would move them by the last bits of a rotation and turn the column about its
+    axis, and the evaluation's physics is kept bit for bit. Only what a world geom of the
+    file sets is carried (type, size, pose, colour, contact bits, group); the rest are the
+    world's defaults, as for any geom of its own."""
+    column, plate = (robot.geom(name) for name in PEDESTAL_GEOMS)
+    ends = np.reshape(column.fromto, (2, 3))
+    if not np.array_equal(ends[0, :2], ends[1, :2]):
+        raise ValueError("the pedestal's column must stand vertical in sawyer.xml")
+    top = mount.to_world(ends[np.argmax(ends[:, 2])])  # the file's bottom is its own table's
+    if top[2] <= 0:  # a base at the table top: nothing to stand on
+        return
+    carried = ("type", "rgba", "contype", "conaffinity", "group")
+    # from the table top (z = 0) up; vertical however the mount turns, so not rotated
+    spec.worldbody.add_geom(name=prefix + column.name, size=[column.size[0], top[2] / 2, 0],
+                            pos=[*top[:2], top[2] / 2],
+                            **{key: getattr(column, key) for key in carried})
+    quat = np.empty(4)
+    mujoco.mju_mulQuat(quat, mount.quat(), np.array(plate.quat))
+    spec.worldbody.add_geom(name=prefix + plate.name, size=list(plate.size),
+                            pos=list(mount.to_world(np.array(plate.pos))), quat=list(quat),
+                            **{key: getattr(plate, key) for key in carried})
 
 
 def sawyer_world(mount: Mount | None = None) -> mujoco.MjModel:
@@ -217,7 +219,7 @@ class IKSettings:
     damping: float = 0.02  # lambda of (J J^T + lambda^2 I): steadies near singularities
     max_step_rad: float = 0.2  # per iteration, the largest joint's: linearisation stays valid
     rotation_weight_m: float = 0.2  # 1 rad of orientation error weighs like 0.2 m
-    posture_gain: float = 0.05  # pull toward HOME_Q in the null space: elbow up, wrist centred
+    posture_gain: float = 0.05  # pull toward home in the null space: elbow up, wrist centred
 
 
 class Sawyer:
@@ -246,6 +248,11 @@ class Sawyer:
         self.body_ids = np.array([b for b in range(model.nbody)
                                   if model.body(b).name.startswith(prefix)])
         self._scratch = mujoco.MjData(model)  # IK works here, never on the simulation's data
+        self.home_q, self.park_q = self.keyframe_q(HOME), self.keyframe_q(PARK)
+
+    def keyframe_q(self, name: str) -> np.ndarray:
+        """The 7 arm joint angles of sawyer.xml's keyframe ``name`` (``home``, ``park``)."""
+        return self.model.key(self.prefix + name).qpos[self.qpos_index].copy()
 
     # state and commands ---------------------------------------------------------------------
 
@@ -321,7 +328,7 @@ class Sawyer:
             step = gain @ (scale * error)
             # the exact null space (the damped one leaks into the task and stalls the end)
             null = np.eye(7) - np.linalg.pinv(jac, rcond=1e-4) @ jac
-            step += null @ (settings.posture_gain * (HOME_Q - q))
+            step += null @ (settings.posture_gain * (self.home_q - q))
             step *= min(1.0, settings.max_step_rad / max(np.abs(step).max(), 1e-12))
             cost = np.sum((scale * error) ** 2)
             for _ in range(8):
@@ -339,13 +346,13 @@ class Sawyer:
                  seed: np.ndarray | None = None) -> IKResult:
         """Joint angles that put the grasp site at the world pose, within the joint limits.
 
-        Tries ``seed`` (if given), HOME_Q, then fixed seeds around it, and keeps the first
+        Tries ``seed`` (if given), the home pose, then fixed seeds around it, and keeps the first
         that meets the tolerance, else the best; ``reached`` says which. One seed is not
         enough: damped least squares stalls in local minima with a wrist joint at its limit."""
         settings = self.ik_settings
         position, rotation = np.asarray(position, float), as_rotation(rotation)
         seeds = [] if seed is None else [np.asarray(seed, float)]
-        seeds += [HOME_Q, *(HOME_Q + offset for offset in SEED_OFFSETS)]
+        seeds += [self.home_q, *(self.home_q + offset for offset in SEED_OFFSETS)]
         best, total = None, 0
         for start in seeds:
             q, error, used = self._descend(np.clip(start, self.lower, self.upper), position,

@@ -14,8 +14,6 @@ import pytest
 
 from sim_robot.camera import COLOR_SIZE, DEPTH_SIZE
 from sim_robot.robot import (
-    HOME_Q,
-    PARK_Q,
     SAWYER_XML,
     Mount,
     Sawyer,
@@ -109,7 +107,7 @@ def test_joint_origins_limits_efforts_and_masses_match_the_urdf(alone):
 def test_the_home_pose_puts_the_flange_where_rethink_says(alone):
     model, sawyer = alone
     data = mujoco.MjData(model)
-    sawyer.set_arm_q(data, HOME_Q)
+    sawyer.set_arm_q(data, sawyer.home_q)
     mount = Mount.facing_workspace()
     flange = mount.to_base(data.site_xpos[sawyer.flange_site])
     np.testing.assert_allclose(flange, (0.45, 0.16, 0.216), atol=0.003)
@@ -220,7 +218,7 @@ def test_the_lower_fingertips_nose_runs_flat_and_lowest_under_a_cloths_edge(alon
 def test_a_servo_move_settles_on_the_ik_pose(alone):
     model, sawyer = alone
     data = mujoco.MjData(model)
-    sawyer.set_arm_q(data, PARK_Q)
+    sawyer.set_arm_q(data, sawyer.park_q)
     target = np.array([0.0, 0.0, 0.1])
     sawyer.command(data, sawyer.solve_ik(target, grasp_rotation(0.0)).require())
     for _ in range(round(3.0 / model.opt.timestep)):
@@ -232,7 +230,7 @@ def test_the_gripper_opens_to_68_mm_and_closes_with_its_force_limit():
     model = sawyer_world()  # its own: the grip force is set on the model
     sawyer = Sawyer(model)
     data = mujoco.MjData(model)
-    sawyer.set_arm_q(data, HOME_Q)
+    sawyer.set_arm_q(data, sawyer.home_q)
     jaws = [model.jnt_qposadr[model.joint(f"sawyer/jaw_{side}").id] for side in ("pos", "neg")]
     sawyer.command_gripper(data, 0.068)
     for _ in range(round(0.5 / model.opt.timestep)):
@@ -271,8 +269,8 @@ def robot_pixels(model, data, sawyer, camera, size, widen_deg=0.0):
 def test_the_park_pose_keeps_the_arm_out_of_the_kinects_view(cloth_world):
     model, sawyer = cloth_world
     data = mujoco.MjData(model)
-    sawyer.set_arm_q(data, HOME_Q)
+    sawyer.set_arm_q(data, sawyer.home_q)
     assert robot_pixels(model, data, sawyer, "depth", DEPTH_SIZE) > 1000  # it can be seen
-    sawyer.set_arm_q(data, PARK_Q)
+    sawyer.set_arm_q(data, sawyer.park_q)
     assert robot_pixels(model, data, sawyer, "depth", DEPTH_SIZE, widen_deg=20.0) == 0
     assert robot_pixels(model, data, sawyer, "color", COLOR_SIZE) == 0

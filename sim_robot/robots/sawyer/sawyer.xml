@@ -10,6 +10,12 @@
   midway between the fingertips, z along the fingers (out of the palm), x from the -x jaw to
   the +x jaw (the closing line), y = z x x.
 
+  The pedestal (geoms "pedestal" and "pedestal_plate", static, in the world body) is given in
+  the arm base's frame for a table top 0.3 m below the base; sim_robot/robot.py places it under
+  the mount it attaches the arm at, its column reaching down to that table top. Keyframes
+  "home" and "park" are the arm's two named poses (README.md). scene.xml shows it all on a
+  table, in MuJoCo's viewer (README.md has the command).
+
   Meant to be attached into another world (sim_robot/robot.py uses MjSpec.attach); the option
   below only applies when this file is loaded on its own.
 -->
@@ -18,6 +24,10 @@
   <option integrator="implicitfast" timestep="0.002"/>
 
   <default>
+    <!-- contype 1: the arm and the cloth hit it; static, so it never touches the table -->
+    <default class="pedestal">
+      <geom rgba="0.2 0.2 0.2 1" contype="1" conaffinity="1" group="2"/>
+    </default>
     <default class="sawyer">
       <joint type="hinge" axis="0 0 1" armature="1" damping="0.1" frictionloss="0.3"/>
       <!-- contype 2 / conaffinity 1: the robot touches the table and the cloth but not itself -->
@@ -61,6 +71,16 @@
   </asset>
 
   <worldbody>
+    <!-- the pedestal, for a table top at z = -0.3 (the base 0.3 m above it): a column (r 9 cm)
+         standing 12 cm behind the base's axis, up to the middle of a 2 cm plate that lies 1 cm
+         under the base (clear of l0's rounded bottom) and bridges over to it. A column right
+         under the base would stand in the depth camera's view (its 65 degrees reach 0.45 m
+         from the centre at the table top; the plate, 28 cm up, is outside the 0.27 m the view
+         spans at that height), and the wrist would meet it on grasps at the near edge -->
+    <geom name="pedestal" class="pedestal" type="cylinder" size="0.09"
+          fromto="-0.12 0 -0.3 -0.12 0 -0.02"/>
+    <geom name="pedestal_plate" class="pedestal" type="box" size="0.15 0.09 0.01"
+          pos="-0.06 0 -0.02"/>
     <body name="base" childclass="sawyer" gravcomp="1">
       <inertial pos="0 0 0.04" mass="2.0687" diaginertia="0.0053 0.0053 0.0084"/>
       <geom name="base" class="dark" type="cylinder" size="0.09 0.04" pos="0 0 0.04"/>
@@ -193,4 +213,18 @@
     <general name="gripper" tendon="opening" ctrlrange="-0.005 0.068" forcerange="-20 20"
              gainprm="10000" biastype="affine" biasprm="0 -10000 -100"/>
   </actuator>
+
+  <!-- qpos: j0..j6, jaw_pos, jaw_neg; ctrl: a0..a6, gripper. The gripper closed, its servo
+       holding it there; sim_robot/robot.py reads the arm's q by name (Sawyer.keyframe_q) -->
+  <keyframe>
+    <!-- the usual home pose (robosuite's Sawyer init_qpos, MuJoCo Menagerie's "home"): the
+         flange 0.45 m ahead, 0.16 m aside and 0.216 m up in the arm-base frame, pointing down -->
+    <key name="home" qpos="0 -1.18 0 2.18 0 0.57 3.3161 0 0"
+         ctrl="0 -1.18 0 2.18 0 0.57 3.3161 0"/>
+    <!-- folded up and back over the base: out of the depth camera's view even with its field
+         of view widened by 30 degrees, and of the color camera's
+         (tests/sim_robot/test_sawyer.py renders both); no link touching another -->
+    <key name="park" qpos="0 -2.7 0 2.2 0 2.0 3.3161 0 0"
+         ctrl="0 -2.7 0 2.2 0 2.0 3.3161 0"/>
+  </keyframe>
 </mujoco>
