@@ -15,15 +15,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from paintlabel.config import RUN_ONLY, result_settings
+from paintlabel.config import result_settings
 from paintlabel.errors import PaintlabelError
 from paintlabel.stages import STAGES
 from paintlabel.stages import Stage as Kind
 
 REFERENCE = "stage:"
-# settings that decide how a stage runs, not what it writes: a change of them re-runs nothing
-VOLATILE = RUN_ONLY
-
 KINDS: dict[str, Kind] = {stage.name: stage for stage in STAGES if stage.pipeline}
 
 

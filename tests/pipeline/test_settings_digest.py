@@ -4,8 +4,7 @@ outputs changes it — every field of every stage kind's config, nested configs'
 and changing one of those docs/pipelines.md says only decide how a stage runs does not.
 
 The volatile names are read from the docs, not from ``config.RUN_ONLY`` (which
-``settings_of`` leaves out; ``kinds.VOLATILE`` is the same tuple): a setting wrongly added
-there (``label.paint``, say) would otherwise be skipped here as well, and a changed paint
+``settings_of`` leaves out): a setting wrongly added there (``label.paint``, say) would otherwise be skipped here as well, and a changed paint
 would re-run nothing without a test noticing."""
 
 from __future__ import annotations
