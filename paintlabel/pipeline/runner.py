@@ -2,12 +2,11 @@
 what each ran on in ``<workspace>/pipeline.lock.json`` (like ``dvc.lock``).
 
 A stage re-runs when it never ran, was forced, or its fingerprint changed: paintlabel's
-version, its settings (less those that only say how it runs, paintlabel.config.RUN_ONLY),
-the content of its inputs — or its output is gone or was changed. A stage's entry is written only after it
-finished, so a run killed at any point leaves every finished stage recorded and nothing
-half-written taken as done: the next run re-runs the killed stage (replacing what it left, or
-continuing it where the stage can resume) and what follows.
-"""
+version, its settings (less those that only say how it runs, paintlabel.config.RUN_ONLY), the
+content of its inputs — or its output is gone or was changed. A stage's entry is written only
+after it finished, so a run killed at any point leaves every finished stage recorded and
+nothing half-written taken as done: the next run re-runs the killed stage (replacing what it
+left, or continuing it where the stage can resume) and what follows."""
 
 from __future__ import annotations
 

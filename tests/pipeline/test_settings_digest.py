@@ -1,11 +1,11 @@
-"""The settings in a pipeline stage's fingerprint (``kinds.settings_of``, compared by the
-runner to decide whether a stage re-runs): changing any setting that decides a stage's
-outputs changes it — every field of every stage kind's config, nested configs' fields too —
-and changing one of those docs/pipelines.md says only decide how a stage runs does not.
+"""The settings in a pipeline stage's fingerprint (``kinds.settings_of``, compared by the runner
+to decide whether a stage re-runs): changing any setting that decides a stage's outputs changes
+it — every field of every stage kind's config, nested configs' fields too — and changing one of
+those docs/pipelines.md says only decide how a stage runs does not.
 
-The volatile names are read from the docs, not from ``config.RUN_ONLY`` (which
-``settings_of`` leaves out): a setting wrongly added there (``label.paint``, say) would otherwise be skipped here as well, and a changed paint
-would re-run nothing without a test noticing."""
+The volatile names are read from the docs, not from ``config.RUN_ONLY`` (which ``settings_of``
+leaves out): a setting wrongly added there (``label.paint``, say) would otherwise be skipped
+here as well, and a changed paint would re-run nothing without a test noticing."""
 
 from __future__ import annotations
 
