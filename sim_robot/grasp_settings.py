@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ATTACHED", "FRICTION", "PREGRASP_HEIGHT_M", "ExecutionSettings", "SlideGrasp"]
+__all__ = ["ATTACHED", "BEFORE_EDGE_M", "FINGER_GAP_M", "FRICTION", "PAST_EDGE_M",
+           "PREGRASP_HEIGHT_M", "SLIDE_TILT_DEG", "ExecutionSettings", "SlideGrasp"]
 
 # The pre-grasp clearance: how far above the grasp the tool centre point stops before the
 # straight descent. The grasp poses' top-down ``pregrasp`` (paintlabel.grasp.poses) and the
@@ -18,6 +19,14 @@ __all__ = ["ATTACHED", "FRICTION", "PREGRASP_HEIGHT_M", "ExecutionSettings", "Sl
 # descends from 4 cm instead (paintlabel.eval_grasp.config.ExecutionConfig): it places the arm
 # there, so no free move has to clear the cloth on the way.
 PREGRASP_HEIGHT_M = 0.10
+# The slide's geometry, the paper's (Qian et al. 2020, Sec. IV-C): the open fingertips 4 cm
+# apart, tilted 45 deg from vertical, starting 2 cm before the edge point and sliding to 4 cm
+# past it. The grasp poses (paintlabel.grasp.poses), hand-placed grasps and the executor all
+# read these.
+FINGER_GAP_M = 0.04
+SLIDE_TILT_DEG = 45.0
+BEFORE_EDGE_M = 0.02
+PAST_EDGE_M = 0.04
 
 
 @dataclass(frozen=True)
@@ -27,12 +36,13 @@ class SlideGrasp:
     pre_slide: np.ndarray  # 4 x 4 TCP pose: lower fingertip before the edge
     post_slide: np.ndarray  # 4 x 4 TCP pose at the end of the slide
     tilt_rad: float  # approach tilt from vertical (informative: the rotations carry it)
-    finger_gap_m: float = 0.04  # pad distance during the slide
+    finger_gap_m: float = FINGER_GAP_M  # pad distance during the slide
 
     @classmethod
-    def toward(cls, point: np.ndarray, direction: np.ndarray, tilt_rad: float = math.pi / 4,
-               finger_gap_m: float = 0.04, before_m: float = 0.02,
-               past_m: float = 0.04) -> SlideGrasp:
+    def toward(cls, point: np.ndarray, direction: np.ndarray,
+               tilt_rad: float = math.radians(SLIDE_TILT_DEG),
+               finger_gap_m: float = FINGER_GAP_M, before_m: float = BEFORE_EDGE_M,
+               past_m: float = PAST_EDGE_M) -> SlideGrasp:
         """A hand-placed grasp in the grasp poses' convention: the lower fingertip at
         ``point`` (on the cloth's edge), sliding along the horizontal ``direction``."""
         direction = np.array([direction[0], direction[1], 0.0], float)

@@ -18,6 +18,7 @@ import numpy as np
 
 from sim_robot.config import SceneConfig
 from sim_robot.episodes import EpisodePlanner, run_episode
+from sim_robot.grasp_settings import FINGER_GAP_M
 from sim_robot.render import RenderedFrame, SceneRenderer
 from sim_robot.robot import Sawyer, cloth_world_with_sawyer
 from sim_robot.scene import ClothScene
@@ -71,7 +72,7 @@ class GraspWorld:
             scene.place_flat(rng.uniform(-reach, reach, 2) * 0.5,
                              float(rng.uniform(0.0, np.pi / 2)), perturb=False)
             self.arm.set_arm_q(scene.data, self.arm.park_q)
-            self.arm.command_gripper(scene.data, 0.04)
+            self.arm.command_gripper(scene.data, FINGER_GAP_M)  # open, as for a slide
             episode = EpisodePlanner(scene, rng).plan("drop")
             _, problem = run_episode(scene, episode, 1 << 30, 0, 0, 1)
             scene.set_light(1.0)

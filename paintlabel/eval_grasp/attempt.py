@@ -112,7 +112,7 @@ class AttemptRunner:
     def _method(self, unit: Unit, name: str, seen: Seen, maps: np.ndarray, drop, stable: bool,
                 drop_s: float, logger) -> dict:
         from sim_robot.grasp_execution import execute_grasp
-        from sim_robot.grasp_settings import SlideGrasp
+        from sim_robot.grasp_settings import SLIDE_TILT_DEG, SlideGrasp
 
         config, world = self.config, self.world
         seed = method_seed(config.seed, unit, name)
@@ -129,7 +129,7 @@ class AttemptRunner:
                 poses = grasp.poses
                 observer = None if logger is None else logger.observer(name, world)
                 outcome = execute_grasp(world.scene, world.arm, SlideGrasp(
-                    poses.pre_slide, poses.post_slide, math.radians(45.0)), self.settings,
+                    poses.pre_slide, poses.post_slide, math.radians(SLIDE_TILT_DEG)), self.settings,
                     observer)
                 if outcome.reached or second or not config.replan:
                     break

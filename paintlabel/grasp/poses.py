@@ -26,16 +26,22 @@ import numpy as np
 
 from paintlabel.grasp.inputs import Camera
 from paintlabel.grasp.record import Grasp, GraspPoses
-from sim_robot.grasp_settings import PREGRASP_HEIGHT_M
+from sim_robot.grasp_settings import (
+    BEFORE_EDGE_M,
+    FINGER_GAP_M,
+    PAST_EDGE_M,
+    PREGRASP_HEIGHT_M,
+    SLIDE_TILT_DEG,
+)
 
 
 @dataclass(frozen=True)
 class SlideSettings:
-    finger_gap_m: float = 0.04  # fingertip distance before closing
-    tilt_deg: float = 45.0
+    finger_gap_m: float = FINGER_GAP_M  # fingertip distance before closing
+    tilt_deg: float = SLIDE_TILT_DEG
     approach_height_m: float = PREGRASP_HEIGHT_M  # the pregrasp pose's TCP above the point
-    before_m: float = 0.02
-    past_m: float = 0.04
+    before_m: float = BEFORE_EDGE_M
+    past_m: float = PAST_EDGE_M
 
 
 def _pose(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:

@@ -75,3 +75,28 @@ def test_the_pad_shape_is_read_from_the_model():
     for name in ("pad_pos", "pad_neg"):
         spec.geom(name).size = [0.002, 0.012, 0.03]
     assert Sawyer(spec.compile(), prefix="").pad_shape == PadShape(0.004, 0.012, 0.06)
+
+
+def test_the_slide_geometry_is_written_once():
+    """The grasp poses, a hand-placed grasp and the evaluation's executor share the paper's
+    slide: 4 cm finger gap, 45 deg tilt, 2 cm before and 4 cm past the edge point."""
+    import inspect
+    import math
+
+    from paintlabel.eval_grasp import attempt
+    from sim_robot import grasp_settings, grasp_world
+    from sim_robot.grasp_settings import SlideGrasp
+
+    settings = SlideSettings()
+    assert settings.finger_gap_m is grasp_settings.FINGER_GAP_M
+    assert settings.tilt_deg is grasp_settings.SLIDE_TILT_DEG
+    assert settings.before_m is grasp_settings.BEFORE_EDGE_M
+    assert settings.past_m is grasp_settings.PAST_EDGE_M
+    defaults = inspect.signature(SlideGrasp.toward).parameters
+    assert defaults["finger_gap_m"].default is grasp_settings.FINGER_GAP_M
+    assert defaults["tilt_rad"].default == math.radians(grasp_settings.SLIDE_TILT_DEG)
+    assert defaults["before_m"].default is grasp_settings.BEFORE_EDGE_M
+    assert defaults["past_m"].default is grasp_settings.PAST_EDGE_M
+    for module in (attempt, grasp_world):  # no literal of their own left in them
+        source = inspect.getsource(module)
+        assert "radians(45" not in source and "gripper(scene.data, 0.04)" not in source
