@@ -17,7 +17,7 @@ BASE = ("schemas", "paintlabel.errors")  # the contracts and the one error type
 LOWER_LAYERS = ("paintlabel.k4a", "paintlabel.io", "paintlabel.calibration", "schemas",
                 "sim_robot")
 SHARED = ("paintlabel.config", "paintlabel.workspace",
-          "paintlabel.provenance", "paintlabel.overlay", "paintlabel.models",
+          "paintlabel.provenance", "paintlabel.overlay", "paintlabel.models", "paintlabel.text",
           "paintlabel.rerun")
 STAGE_PACKAGES = ("paintlabel.simulate", "paintlabel.extract", "paintlabel.label",
                   "paintlabel.train", "paintlabel.predict", "paintlabel.grasp",

@@ -149,9 +149,12 @@ class AttemptRunner:
         return row
 
 
-def _problem(outcome) -> str | None:
+def _problem(outcome, replanned: bool, replan: bool) -> str | None:
     if outcome.status == GraspStatus.UNREACHABLE:
-        return f"unreachable: {outcome.unreachable} (re-planned once)"
+        # what was tried, as the row's ``replanned`` says it (--no-replan tries no second)
+        tried = ("re-planned once" if replanned else
+                 "not re-planned: --no-replan" if not replan else "no next-best grasp")
+        return f"unreachable: {outcome.unreachable} ({tried})"
     return outcome.instability
 
 
@@ -193,7 +196,7 @@ def _row(unit: Unit, name: str, config: EvalGraspConfig, segmenter: str, seed: i
         "status": GraspStatus.UNSTABLE.value if not stable else None if outcome is None
         else outcome.status.value,
         "problem": "every drop went unstable" if not stable else None if outcome is None
-        else _problem(outcome),
+        else _problem(outcome, replanned, config.replan),
         "pinched_uv": [] if pinched is None else np.round(pinched.uv, 9).reshape(-1).tolist(),
         "pinched_pad": [] if pinched is None else pinched.pad.astype(int).tolist(),
         "pinched_local": [] if pinched is None else np.round(pinched.local, 9).reshape(-1)

@@ -118,7 +118,7 @@ def judge(*, found: bool, reachable: bool, stable: bool, lifted: bool, task: str
     if not found:
         return Verdict(False, "no grasp", "the method found no grasp")
     if not reachable:
-        return Verdict(False, "unreachable", problem or "out of the arm's reach (re-planned once)")
+        return Verdict(False, "unreachable", problem or "out of the arm's reach")
     if not stable:
         return Verdict(False, "unstable", f"the simulation went unstable ({problem})" if problem
                        else "the simulation went unstable")

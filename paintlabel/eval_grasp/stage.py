@@ -28,6 +28,7 @@ from paintlabel.grasp.registry import METHODS
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
 from paintlabel.io.png import encode_png
 from paintlabel.provenance import machine_facts
+from paintlabel.text import count
 from schemas.attempts import ATTEMPTS_V2
 
 MANIFEST, PARTS, ATTEMPTS, RESULTS_MD, RESULTS_PNG, RRD = (
@@ -45,7 +46,8 @@ class EvalSummary:
 
     def line(self) -> str:
         resumed = f" ({self.resumed_units} resumed)" if self.resumed_units else ""
-        return (f"eval-grasp: {self.attempts} attempts{resumed} in {self.seconds:.0f} s -> "
+        return (f"eval-grasp: {count(self.attempts, 'attempt')}{resumed} in "
+                f"{self.seconds:.0f} s -> "
                 f"{self.out / ATTEMPTS}; success {self.line_of_results}")
 
 
