@@ -59,11 +59,14 @@ class Stage:
     def check_needs(self) -> None:
         """Its optional dependencies importable, else one line saying which extra to install
         (before anything runs, not a ModuleNotFoundError in the middle of a pipeline)."""
-        from importlib.util import find_spec
-
         from paintlabel.errors import PaintlabelError
 
-        missing = [module for module in self.needs if find_spec(module) is None]
+        missing = []
+        for module in self.needs:
+            try:  # imported, not only found: a broken install fails here too, not mid-run
+                importlib.import_module(module)
+            except ImportError:
+                missing.append(module)
         if missing:
             raise PaintlabelError(f"{self.name} needs {', '.join(missing)}: pip install "
                                   f"'paintlabel[{self.extra}]'")

@@ -68,6 +68,8 @@ def why_run(stage: Stage, lock: Lock, forced: bool) -> str | None:
     entry = lock.stages.get(stage.name)
     if entry is None:
         return "never ran"
+    if "fingerprint" not in entry:  # marked as started, never recorded as finished
+        return "did not finish: stopped or killed"
     now, then = fingerprint(stage, lock.cache), entry["fingerprint"]
     if now["paintlabel"] != then["paintlabel"]:
         return f"paintlabel {then['paintlabel']} -> {now['paintlabel']}"
@@ -84,6 +86,20 @@ def why_run(stage: Stage, lock: Lock, forced: bool) -> str | None:
     if lock.cache.path(stage.output) != entry.get("output_digest"):
         return f"its output {stage.output} is missing or changed"
     return None
+
+
+def foreign_output(stage: Stage, lock: Lock) -> str | None:
+    """Why running the stage would replace something this pipeline did not write: its output
+    exists, yet the lock has no entry of the stage (never started here) — e.g. a recording
+    made by the README's stage-by-stage commands. None when the output is the pipeline's own
+    (or absent, or an empty folder)."""
+    output = stage.output
+    if stage.name in lock.stages or not output.exists():
+        return None
+    if output.is_dir() and not any(output.iterdir()):
+        return None
+    return (f"its output {output} exists and this pipeline has no record of writing it "
+            f"(not in {LOCK}): --force {stage.name} replaces it, or move it away first")
 
 
 def _can_resume(stage: Stage) -> bool:
@@ -115,19 +131,29 @@ def run_pipeline(pipeline: Pipeline, *, until: str | None = None, force: tuple[s
     for number, stage in enumerate(stages, 1):
         prefix = f"[{number}/{len(stages)}] {stage.name}"
         reason = why_run(stage, lock, stage.name in force)
+        foreign = None if reason == "forced" or reason is None else foreign_output(stage, lock)
         if dry_run:
             upstream = [u for u in stage.upstream if u in pending]
             if reason is None and upstream:
                 reason = f"if {', '.join(upstream)} writes other outputs"
-            echo(f"{prefix}: {'would run (' + reason + ')' if reason else 'up to date'}")
+            if foreign is not None:
+                echo(f"{prefix}: would stop ({reason}, but {foreign})")
+            else:
+                echo(f"{prefix}: {'would run (' + reason + ')' if reason else 'up to date'}")
             if reason:
                 pending.add(stage.name)
             continue
+        if foreign is not None:
+            raise PaintlabelError(f"stage {stage.name}: {foreign}", pipeline.path)
         if reason is None:
             echo(f"{prefix}: up to date")
             summary.up_to_date.append(stage.name)
         else:
             echo(f"{prefix}: running ({reason})")
+            # marked before it runs: a stage killed midway left its own output, which the
+            # next run may replace (or continue), unlike an output the pipeline never wrote
+            lock.stages[stage.name] = {"output": str(stage.output), "started": True}
+            lock.save()
             stage_started = time.perf_counter()
             config = for_rerun(stage.kind, stage.config, _can_resume(stage))
             if stage.torchrun > 1:
