@@ -80,8 +80,7 @@ def from_table(cls: type[T], table: Mapping, source: str | Path | None = None,
     for key, raw in table.items():
         where = f"{prefix}{key}"
         if key not in fields:
-            known = ", ".join(sorted(fields))
-            raise PaintlabelError(f"unknown key {where!r} (known: {known})", source)
+            raise PaintlabelError(_unknown_key(key, where, fields), source)
         field = fields[key]
         current = getattr(base, key) if base is not None else None
         values[key] = _convert(raw, hints[key], where, source, current)
@@ -92,6 +91,16 @@ def from_table(cls: type[T], table: Mapping, source: str | Path | None = None,
         return dataclasses.replace(base, **values)
     except TypeError as exc:  # a required field the table does not give
         raise PaintlabelError(f"incomplete settings ({exc})", source) from None
+
+
+def _unknown_key(key: str, where: str, fields: dict[str, dataclasses.Field]) -> str:
+    """The unknown-key message; where the key is an option's name written with ``_`` (e.g.
+    ``cloth_size`` for ``--cloth-size``, whose key is ``cloth_size_m``), it names the key."""
+    flag = "--" + str(key).replace("_", "-")
+    meant = [name for name, field in fields.items() if flag_of(field) == flag]
+    if meant:
+        return f"unknown key {where!r}: the key of {flag} is {meant[0]!r}"
+    return f"unknown key {where!r} (known: {', '.join(sorted(fields))})"
 
 
 def load_config(cls: type[T], path: str | Path, base: T | None = None) -> T:

@@ -64,3 +64,24 @@ def test_a_command_without_its_input_says_where_to_give_it(tmp_path):
     assert_clean_error(run_cli("extract"), "no recording given")
     assert_clean_error(run_cli("export"), "no run given")
     assert_clean_error(run_cli("predict"), "no source given", "INPUT argument")
+
+
+def test_an_options_name_as_a_key_is_refused_with_the_key_it_meant(tmp_path):
+    settings = tmp_path / "eval.toml"
+    settings.write_text("cloth_size = 0.3\n")
+    result = run_cli("eval-grasp", "--config", settings)
+    assert_clean_error(result, "unknown key 'cloth_size': the key of --cloth-size is "
+                               "'cloth_size_m'")
+
+
+def test_docs_configuration_names_the_config_of_every_command_that_takes_one():
+    import typer
+
+    from paintlabel.cli import app
+    from tests.conftest import REPO
+
+    table = (REPO / "docs" / "configuration.md").read_text()
+    group = typer.main.get_command(app)
+    for name, command in group.commands.items():
+        if any("--config" in param.opts for param in command.params):
+            assert f"| `{name}` |" in table or f"`{name}`:" in table, name
