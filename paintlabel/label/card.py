@@ -30,7 +30,9 @@ def write_info(directory: Path, info: dict) -> None:
     (meta / "info.json").write_text(json.dumps(info, indent=2, sort_keys=True) + "\n")
 
 
-def write_card(directory: Path, name: str, info: dict) -> None:
+def write_card(directory: Path, name: str, info: dict, out: Path) -> None:
+    """``out``: the dataset folder as ``paintlabel label`` was given it (relative to where
+    it ran, or absolute), which the loading snippet names: a path that exists from there."""
     splits = info["splits"]
     lines = ["---", "configs:", "- config_name: default", "  data_files:"]
     for split in SPLITS:
@@ -98,9 +100,12 @@ def write_card(directory: Path, name: str, info: dict) -> None:
         "",
         "## Loading",
         "",
+        "From the folder `paintlabel label` ran in (elsewhere, give this folder's path; from "
+        "inside it, `data_dir=\".\"`):",
+        "",
         "```python",
         "import datasets",
-        f'ds = datasets.load_dataset("parquet", data_dir="{name}")  # or the folder\'s path',
+        f"ds = datasets.load_dataset(\"parquet\", data_dir={json.dumps(str(out))})",
         'ds["train"][0]["mask"]  # a PIL image',
         "```",
         "",

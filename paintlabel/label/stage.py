@@ -52,7 +52,7 @@ def label(config: LabelConfig) -> LabelSummary:
         shards = {split: writer.close() for split, writer in writers.items()}
         info = _info(config, sources, thresholds, stats, shards, hashes.result())
         write_info(staging, info)
-        write_card(staging, config.name or out.name, info)
+        write_card(staging, config.name or out.name, info, out)
     summary.seconds = time.perf_counter() - started
     summary.warnings.extend(_warnings(stats))
     return summary

@@ -200,3 +200,28 @@ def test_preview_writes_overlays_and_counts(make_frames, tmp_path):
     (other / "keep.txt").write_text("x")
     refused = run_cli("label", frames, "--preview", "2", "--out", other)
     assert refused.returncode == 2 and (other / "keep.txt").is_file()
+
+
+def _card_snippet(card: str) -> str:
+    """The Python block under the card's "Loading" heading."""
+    loading = card.split("## Loading", 1)[1]
+    return loading.split("```python\n", 1)[1].split("```", 1)[0]
+
+
+@pytest.mark.parametrize("name", [None, "my sim"])
+def test_the_cards_loading_snippet_runs_as_printed(make_frames, tmp_path, monkeypatch, name):
+    """Issue 23: with ``--name "my sim"`` the card said ``data_dir="my sim"`` (no such folder)
+    and without it ``data_dir="labels"``, right only from the workspace. The snippet names the
+    folder as ``paintlabel label`` wrote it, so it runs from where the command ran."""
+    pytest.importorskip("datasets")
+    make_frames("rec", captures=30)
+    monkeypatch.chdir(tmp_path)
+    summary = label(LabelConfig(frames=[Path("ws/frames/rec")], name=name, progress=False,
+                                split=SplitRule(block_seconds=BLOCK, guard_seconds=0.0)))
+    assert summary.out == Path("ws/labels")
+    card = (tmp_path / "ws" / "labels" / "README.md").read_text()
+    assert card.startswith("---\n") and f"\n# {name or 'labels'}\n" in card
+    snippet = _card_snippet(card)
+    scope: dict = {}
+    exec(compile(snippet, "README.md", "exec"), scope)  # noqa: S102 - our own card's code
+    assert sum(scope["ds"][split].num_rows for split in ("train", "validation", "test")) == 30
