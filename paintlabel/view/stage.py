@@ -52,10 +52,13 @@ class ViewSummary:
     kind: str
     files: list[Path]
     action: str
+    note: str = ""  # after the files, in parentheses
+    joiner: str = ": "  # between the action and the files
 
     def line(self) -> str:
         shown = ", ".join(str(path) for path in self.files)
-        return f"{self.kind}: {self.action}: {shown}"
+        note = f" ({self.note})" if self.note else ""
+        return f"{self.kind}: {self.action}{self.joiner}{shown}{note}"
 
 
 def view(config: ViewConfig) -> ViewSummary:
@@ -73,7 +76,8 @@ def view(config: ViewConfig) -> ViewSummary:
                               f"(got {config.split!r})")
     if viewer.recording_of is not None:  # e.g. a training run logs its own recording
         path = viewer.recording_of(path)
-    if path.suffix.lower() == ".rrd" and config.save is None:
+    existing = path.suffix.lower() == ".rrd" and config.save is None
+    if existing:
         files = [path]  # already a recording: shown as it is
     else:
         files = _write(viewer, path, Selection(config.split, config.every, config.max),
@@ -89,6 +93,10 @@ def view(config: ViewConfig) -> ViewSummary:
         return ViewSummary(kind, files, "opened in the Rerun viewer")
     if config.save is not None:
         return ViewSummary(kind, files, "written")
+    if existing:  # a .rrd, or a training run's train.rrd: no copy, the file itself to open
+        return ViewSummary(kind, files, "no display: the recording is", "nothing copied; open "
+                           "it on a machine with one: rerun FILE, or here: paintlabel view "
+                           "FILE --serve", joiner=" ")
     return ViewSummary(kind, files, "no display, so written instead (open it on a machine "
                        "with one: rerun FILE, or here: paintlabel view FILE --serve)")
 

@@ -11,7 +11,7 @@ from paintlabel.extract import ExtractConfig, extract
 from paintlabel.extract.rerun_frames import frames_layout
 from paintlabel.label import LabelConfig, SplitRule, label
 from paintlabel.label.rerun_labels import label_layout
-from tests.helpers import assert_clean_error, run_cli
+from tests.helpers import assert_clean_error, assert_nothing_written, run_cli
 from tests.rerun_helpers import Recording, assert_views_have_data
 
 
@@ -104,6 +104,32 @@ def test_without_a_display_the_recording_is_written_where_the_user_is(frames, tm
     assert result.returncode == 0, result.stderr
     assert "no display" in result.stdout
     assert (tmp_path / "rec.frames.rrd").is_file()
+
+
+def test_without_a_display_an_existing_recording_is_named_not_copied(frames, tmp_path):
+    """Issue 23: ``view RUN`` said "no display, so written instead: RUN/train.rrd" and wrote
+    nothing. A run's train.rrd (or a .rrd given) is already the file to open: view says so,
+    and writes no copy."""
+    run = tmp_path / "runs" / "r1"
+    run.mkdir(parents=True)
+    view(frames, "--save", run / "train.rrd")
+    here = tmp_path / "here"
+    here.mkdir()
+    no_display = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
+    for given, recording in ((run, run / "train.rrd"), (run / "train.rrd", run / "train.rrd")):
+        result = run_cli("view", given, env=no_display, cwd=here)
+        assert result.returncode == 0, result.stderr
+        assert "written" not in result.stdout, result.stdout
+        assert f"no display: the recording is {recording} (nothing copied" in result.stdout, \
+            result.stdout
+        assert not list(here.iterdir())
+
+
+def test_split_is_refused_on_a_frames_folder(frames, tmp_path):
+    saved = tmp_path / "x.rrd"
+    assert_clean_error(run_cli("view", frames, "--split", "train", "--save", saved),
+                       "--split chooses a labels dataset's split", "a frames has none")
+    assert_nothing_written(saved)
 
 
 @pytest.mark.slow  # a headless viewer's start and load: about 20 s
