@@ -30,11 +30,18 @@ def grasp_command(
     out: Path = typer.Option(_DEFAULT.out, "--out", "-o",
                              help="Figure to write (PNG): overlay + score map."),
     rrd: Path | None = typer.Option(None, help="Also write a Rerun recording (.rrd) here."),
+    overwrite: bool = typer.Option(_DEFAULT.overwrite, "--overwrite",
+                                   help="Replace an existing figure."),
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Run a grasp method on one labelled capture (ground-truth masks stand in for the
     network) and draw the paper's Fig. 1-style overlay beside the uncertainty map; prints the
-    grasp as JSON (with world-frame poses when the dataset knows the camera's pose)."""
+    grasp as JSON (with world-frame poses when the dataset knows the camera's pose) on stdout,
+    and where the figure went on stderr."""
     from paintlabel.grasp.stage import run
 
-    typer.echo(run(layered(GraspConfig, ctx, config_file)).line())
+    summary = run(layered(GraspConfig, ctx, config_file))
+    for warning in summary.warnings:
+        typer.echo(f"paintlabel: warning: {warning}", err=True)
+    typer.echo(summary.line())
+    typer.echo(summary.written(), err=True)

@@ -19,14 +19,23 @@ class GraspConfig:
     method: str = "ours"  # a name of paintlabel.grasp.METHODS
     task: Literal["edges", "corners"] = "edges"
     seed: int = 0  # of the methods that pick at random
-    out: Path = Path("grasp.png")
+    out: Path = Path("grasp.png")  # the figure, a PNG
     rrd: Path | None = None
+    overwrite: bool = False  # replace an existing figure
 
     def validate(self) -> None:
         if self.dataset is None:
             raise PaintlabelError("no dataset given (the DATASET argument, or 'dataset' in "
                                   "the --config file)")
         check_bounds(self)
+        out = Path(self.out)
+        if out.suffix.lower() != ".png":
+            raise PaintlabelError("--out writes the figure as a PNG: name it FILE.png", out)
+        if out.is_dir():
+            raise PaintlabelError("--out is a folder, not a file: name the figure FILE.png",
+                                  out)
+        if out.exists() and not self.overwrite:
+            raise PaintlabelError("exists (use --overwrite to replace it)", out)
         if self.method not in METHODS:
             raise PaintlabelError(f"unknown --method {self.method!r} (known: "
                                   f"{', '.join(METHODS)})")

@@ -19,6 +19,11 @@ class GraspSummary:
     def line(self) -> str:
         return json.dumps(self.body)
 
+    def written(self) -> str:
+        """Where the outputs went (the command prints it on stderr: stdout is the JSON)."""
+        rrd = f"; Rerun recording: {self.rrd}" if self.rrd is not None else ""
+        return f"figure: {self.figure}{rrd}"
+
 
 def run(config: GraspConfig) -> GraspSummary:
     """Run ``config.method`` on the capture (ground-truth masks stand in for the network),
