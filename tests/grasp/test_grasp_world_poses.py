@@ -74,3 +74,31 @@ def test_without_a_camera_pose_there_are_no_poses(simulated_dataset, tmp_path):
     assert result.returncode == 0, result.stderr
     body = json.loads(result.stdout)
     assert body["found"] and "poses" not in body  # as before: pixel and direction only
+
+
+def test_the_grasp_point_is_on_the_cloths_surface_not_the_table(simulated_dataset, tmp_path):
+    """Issue 23: the README said the point "comes out on the table top"; it is where the depth
+    camera saw the cloth, so its z is the cloth's height there (0.067 m in the issue's capture;
+    up to 0.24 m here, where a hand holds the cloth up)."""
+    from paintlabel.grasp.config import GraspConfig
+    from paintlabel.grasp.stage import run
+    from tests.conftest import REPO
+
+    truth = pq.read_table(simulated_dataset.parent / "recordings" / "sim.truth.parquet",
+                          columns=["capture_index", "vertex_xyz"]).to_pylist()
+    vertices = {r["capture_index"]: np.reshape(r["vertex_xyz"], (-1, 3)) for r in truth}
+    heights = []
+    for split, index, capture in captures(simulated_dataset):
+        body = run(GraspConfig(dataset=simulated_dataset, split=split, index=index,
+                               out=tmp_path / "fig.png", overwrite=True)).body
+        if not body["found"]:
+            continue
+        point = np.array(body["poses"]["point"])
+        # on the cloth: within about one vertex spacing (30.5 cm / 12) of the true mesh
+        assert np.linalg.norm(vertices[capture] - point, axis=1).min() < 0.02, point
+        heights.append(point[2])
+    assert len(heights) >= 6 and max(heights) > 0.1  # the cloth's height, not the table's 0
+    readme = (REPO / "README.md").read_text()
+    grasp = readme.split("### `paintlabel grasp", 1)[1].split("\n### ", 1)[0]
+    assert "on the table top" not in grasp
+    assert "on the cloth's surface" in " ".join(grasp.split())
