@@ -300,7 +300,7 @@ def _index_segment(mkv: MatroskaFile, start: int, size: int) -> None:
         end = start + size
         if end > mkv.file_size:
             mkv._note_damage(mkv.file_size,
-                             "recording is truncated (shorter than its Segment declares)", end)
+                             "the file is truncated (shorter than its Segment declares)", end)
             end = mkv.file_size
     pos = start
     while pos < end:

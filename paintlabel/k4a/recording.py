@@ -163,7 +163,7 @@ def _recording_info(mkv: MatroskaFile) -> RecordingInfo:
     path = mkv.path
     warnings: list[str] = []
     if mkv.damage is not None and not mkv.clusters:
-        raise RecordingError(f"recording holds no frames ({mkv.damage.reason})", path)
+        raise RecordingError(f"recording holds no frames: {mkv.damage.reason}", path)
     if not mkv.tracks:
         raise RecordingError("Matroska file without tracks, not an Azure Kinect recording", path)
     if not mkv.has_info:

@@ -74,7 +74,9 @@ def load_paint(spec: str | Path | None = None) -> PaintThresholds:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
-        raise PaintlabelError(f"cannot read the paint file ({reason})", path) from None
+        raise PaintlabelError(f"cannot read the paint file ({reason}); --paint takes a built-in "
+                              f"name ({', '.join(BUILTIN_PAINTS)}) or a TOML file's path",
+                              path) from None
     return parse_paint(text, str(path))
 
 

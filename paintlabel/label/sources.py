@@ -12,7 +12,12 @@ from paintlabel.calibration import parse_calibration
 from paintlabel.errors import CalibrationError, PaintlabelError, SchemaError
 from paintlabel.io.hashing import BackgroundSha256
 from paintlabel.label.capture import RecordingFacts
-from paintlabel.label.paint_file import PaintThresholds, load_paint, recording_paint
+from paintlabel.label.paint_file import (
+    BUILTIN_PAINTS,
+    PaintThresholds,
+    load_paint,
+    recording_paint,
+)
 from schemas.frames import frames_shards
 
 # what labelling reads of a frames row (IR is never needed)
@@ -66,6 +71,7 @@ def open_sources(paths: list[Path], thresholds: PaintThresholds | None = None
     opened: list[tuple[Path, list[Path], dict]] = []
     seen: dict[str, Path] = {}
     for directory in expand_inputs(paths):
+        _check_input(directory)
         shards, metadata = frames_shards(directory)
         recording = _recording(directory, metadata)
         if recording in seen:
@@ -93,11 +99,9 @@ def choose_paint(recordings: list[tuple[Path, dict]]) -> PaintThresholds:
     if texts == {None}:
         return load_paint(None)
     if len(texts) > 1:
-        with_paint = sum(text is not None for text in carried.values())
-        raise PaintlabelError(
-            f"the recordings do not carry the same paint file ({with_paint} of {len(carried)} "
-            f"carry one, {len(texts - {None})} different): label them separately or give "
-            "--paint")
+        raise PaintlabelError(f"the recordings do not carry the same paint file: "
+                              f"{_paint_disagreement(carried)}; label them separately or give "
+                              f"--paint ({', '.join(BUILTIN_PAINTS)} or a TOML file)")
     text = texts.pop()
     directory = next(iter(carried))
     try:
@@ -105,6 +109,40 @@ def choose_paint(recordings: list[tuple[Path, dict]]) -> PaintThresholds:
     except PaintlabelError as exc:
         raise PaintlabelError(f"the recording's own paint file is unusable ({exc}); give "
                               "--paint", directory) from None
+
+
+def _paint_disagreement(carried: dict[Path, str | None]) -> str:
+    """How the recordings' paint files differ, as a plain clause: "1 of the 2 recordings
+    carries a paint file and 1 carries none", "the 2 recordings carry 2 different paint
+    files"."""
+    total = len(carried)
+    with_paint = sum(text is not None for text in carried.values())
+    different = len({text for text in carried.values() if text is not None})
+    without = total - with_paint
+    if without == 0:
+        return f"the {total} recordings carry {different} different paint files"
+    verb = "carries" if with_paint == 1 else "carry"
+    kinds = f", {different} different ones," if different > 1 else ""
+    return (f"{with_paint} of the {total} recordings {verb} a paint file{kinds} and {without} "
+            f"{'carries' if without == 1 else 'carry'} none")
+
+
+def _check_input(path: Path) -> None:
+    """A path given to label that is no frames folder, said with what is one and what makes
+    it (before the contract's own checks of a folder's shards)."""
+    makes = "label takes the folders that `paintlabel extract REC.mkv` writes"
+    if not path.exists():
+        raise PaintlabelError(f"no such folder ({makes})", path)
+    if path.is_file():
+        if path.suffix.lower() == ".mkv":
+            raise PaintlabelError(f"a recording, not a frames/2 folder: run `paintlabel "
+                                  f"extract {path}` first and label the folder it writes", path)
+        if path.suffix.lower() == ".parquet":
+            raise PaintlabelError(f"a Parquet file, not a frames/2 folder: give the folder "
+                                  f"it is in ({makes})", path)
+        raise PaintlabelError(f"a file, not a frames/2 folder ({makes})", path)
+    elif not any(path.glob("*.parquet")):
+        raise PaintlabelError(f"not a frames/2 folder: no .parquet files in it ({makes})", path)
 
 
 def _recording(directory: Path, metadata: dict) -> str:

@@ -152,3 +152,21 @@ def test_truncated_recording_keeps_complete_captures(make_recording, tmp_path):
         assert summary.bytes_lost == len(data) - cut
         rows = pq.read_table(sorted(out.glob("*.parquet")), columns=["capture_index"])
         assert rows.column("capture_index").to_pylist() == list(range(expected)), cut
+
+
+def test_a_recording_cut_before_its_first_frame_is_one_plain_line(make_recording, tmp_path):
+    """Issue 23: this said "no frames (recording is truncated (shorter than ...))"."""
+    data = make_recording(captures=2).read_bytes()
+    cut = tmp_path / "cut.mkv"
+    cut.write_bytes(data[:data.find(bytes.fromhex("1f43b675"))])  # before the first Cluster
+    out = tmp_path / "out"
+    line = assert_clean_error(run_cli("extract", cut, "--out", out), "cut.mkv",
+                              "recording holds no frames: ", "truncated")
+    assert "((" not in line and "))" not in line
+    message = line.split(": ", 2)[2]
+    depth = max_depth = 0
+    for char in message:
+        depth += {"(": 1, ")": -1}.get(char, 0)
+        max_depth = max(max_depth, depth)
+    assert max_depth <= 1, line
+    assert_nothing_written(out)

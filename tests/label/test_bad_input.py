@@ -116,3 +116,28 @@ def test_no_labellable_capture_is_an_error(make_frames, tmp_path):
     out = tmp_path / "labels"
     assert_clean_error(label(frames, out), "no color camera")
     assert_nothing_written(out)
+
+
+def test_inputs_that_are_not_frames_folders_say_what_is_and_what_makes_one(make_recording,
+                                                                           tmp_path):
+    """Issue 23: ``label s2.mkv`` said "not a frames/2 folder (no such folder)"."""
+    out = tmp_path / "labels"
+    recording = make_recording("s2", captures=2)
+    assert_clean_error(label(recording, out), "s2.mkv", "a recording, not a frames/2 folder",
+                       f"run `paintlabel extract {recording}` first")
+    assert_clean_error(label(tmp_path / "nowhere", out), "nowhere", "no such folder",
+                       "`paintlabel extract REC.mkv`")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert_clean_error(label(empty, out), "empty", "not a frames/2 folder",
+                       "`paintlabel extract REC.mkv`")
+    assert_nothing_written(out)
+
+
+def test_a_paint_that_is_neither_built_in_nor_a_file_names_the_choices(make_frames, tmp_path):
+    """Issue 23: ``--paint sum`` said only "sum: cannot read the paint file"."""
+    frames = make_frames("rec", captures=3)
+    out = tmp_path / "labels"
+    assert_clean_error(label(frames, out, "--paint", "sum"), "sum", "cannot read",
+                       "built-in", "authors", "sim", "TOML file")
+    assert_nothing_written(out)

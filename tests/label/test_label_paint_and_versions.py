@@ -148,3 +148,23 @@ def test_plain_label_on_the_command_line_uses_the_recordings_paint(make_frames, 
     explicit = run_cli("label", carrying, "--out", tmp_path / "authors", "--paint", "authors",
                        "--block-seconds", "0.1", "--guard-seconds", "0")
     assert explicit.returncode == 0 and explicit.stdout.rstrip().endswith("; paint: authors")
+
+
+AUTHORS_TAGS = {"PAINTLABEL_PAINT_TOML": builtin_paint_text("authors")}
+
+
+@pytest.mark.parametrize("tags, words", [
+    ([SIM_TAGS, {}], "1 of the 2 recordings carries a paint file and 1 carries none"),
+    ([SIM_TAGS, SIM_TAGS, {}], "2 of the 3 recordings carry a paint file and 1 carries none"),
+    ([SIM_TAGS, AUTHORS_TAGS], "the 2 recordings carry 2 different paint files"),
+    ([SIM_TAGS, AUTHORS_TAGS, {}], "2 of the 3 recordings carry a paint file, 2 different "
+                                   "ones, and 1 carries none"),
+])
+def test_the_paint_disagreement_is_a_plain_sentence(make_frames, tmp_path, tags, words):
+    """Issue 23: it said "(1 of 2 carry one, 1 different)"."""
+    frames = [make_frames(f"r{i}", captures=3, extra_tags=extra) for i, extra in enumerate(tags)]
+    with pytest.raises(PaintlabelError) as caught:
+        run(frames, tmp_path / "labels")
+    message = str(caught.value)
+    assert words in message and "carry one," not in message, message
+    assert "label them separately or give --paint" in message
