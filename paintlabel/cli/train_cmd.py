@@ -20,12 +20,14 @@ _NESTED = {"width": "network.base_channels", "depth": "network.depth",
            "normalize": "preprocess.normalize"}
 
 
-def _need_torch() -> None:
-    try:
-        import torch  # noqa: F401
-    except ImportError:
-        raise PaintlabelError("this command needs PyTorch: pip install torch "
-                              "(or pip install 'paintlabel[train]')") from None
+def _need_torch(command: str) -> None:
+    """PyTorch importable, else the registry's one line naming the extra (``train needs
+    torch: pip install 'paintlabel[train]'``), before anything imports it."""
+    from dataclasses import replace
+
+    from paintlabel.stages import BY_NAME
+
+    replace(BY_NAME["train"], name=command).check_needs()
 
 
 def _crop(text: str) -> tuple[int, int, int, int] | None:
@@ -91,12 +93,13 @@ def train_command(
     loader_workers: int = typer.Option(_DEFAULT.loader_workers,
                                        help="DataLoader worker processes."),
     max_batches: int | None = typer.Option(None, help="At most this many batches per epoch."),
-    resume: bool = typer.Option(False, "--resume", help="Continue the run in --out."),
+    resume: bool = typer.Option(False, "--resume",
+                                help="Continue the run in --out from its checkpoint."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Start the run in --out anew."),
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Train the cloth-region U-Net on depth alone (torchrun runs it distributed)."""
-    _need_torch()
+    _need_torch("train")
     from paintlabel.config import from_table, override, read_config_file
     from paintlabel.train.config import PRESETS, preset_config
     from paintlabel.train.loop import train
@@ -122,7 +125,7 @@ def export_command(
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Write RUN/model.onnx (and onnx.json) from the run's best weights."""
-    _need_torch()
+    _need_torch("export")
     from paintlabel.train.export import export_onnx
 
     config = layered(ExportConfig, ctx, config_file)

@@ -92,6 +92,9 @@ class TrainConfig:
         return workspace.run_in(workspace_dir, table or self.preset)
 
     def validate(self) -> None:
+        if self.resume and self.overwrite:  # before anything about the run to resume
+            raise PaintlabelError("--resume and --overwrite exclude each other: --resume "
+                                  "continues the run in --out, --overwrite starts it anew")
         self.network.validate()
         self.preprocess.validate()
         check_bounds(self)

@@ -3,6 +3,9 @@
 Every epoch ends with a checkpoint (model, optimiser, schedule, epoch, best score, metric
 history), written to a temporary name and renamed, so an interrupted run resumes with
 ``--resume`` exactly where the last finished epoch left it — no epoch lost or repeated.
+A fresh run that fails (an error, Ctrl-C) before its first checkpoint removes what it wrote
+(the run folder, if it made it): there is nothing to resume, and nothing left that would make
+the next run refuse its folder. ``--resume`` of a folder without a checkpoint is refused.
 The weights with the best validation mean IoU@0.5 are kept as ``model.pt``; at the end
 a probability threshold per class is chosen on validation with them (``thresholds.json``:
 IoU, F1@20px for corners), the run is scored on validation and test at 0.5, 0.6 and those
@@ -11,6 +14,7 @@ thresholds, and exported to ONNX.
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
 from dataclasses import dataclass, field, replace
@@ -38,10 +42,15 @@ from paintlabel.train.unet import build_model
 from schemas.labels import split_shards
 
 
+def _count(number: int, word: str) -> str:
+    """``1 epoch``, ``2 epochs``."""
+    return f"{number} {word}" + ("" if number == 1 else "s")
+
+
 @dataclass
 class TrainSummary:
     out: Path
-    epochs_run: int = 0
+    epochs_run: int = 0  # the run's epochs in all (a resumed run's earlier ones too)
     best_epoch: int = -1
     best_score: float = float("nan")
     metrics: dict = field(default_factory=dict)
@@ -49,6 +58,7 @@ class TrainSummary:
     seconds: float = 0.0
     captures_per_second: float = 0.0
     loader_share: float = 0.0
+    epochs_trained: int | None = None  # by this call (--resume: after the checkpoint's); None: all
 
     def line(self) -> str:
         test = self.metrics.get("test", {})
@@ -57,10 +67,21 @@ class TrainSummary:
         operating = ", ".join(f"{name} {test[name]['iou@val']:.3f} (p > "
                               f"{self.thresholds[name]:.3f})" for name in names
                               if name in self.thresholds and "iou@val" in test[name])
-        return (f"trained {self.epochs_run} epochs to {self.out} (best epoch {self.best_epoch}, "
-                f"validation mean IoU {self.best_score:.3f}; test IoU@0.5 {scores}; at the "
-                f"thresholds chosen on validation {operating}) in {self.seconds:.0f} s "
-                f"({self.captures_per_second:.1f} captures/s)")
+        result = (f"best epoch {self.best_epoch}, validation mean IoU {self.best_score:.3f}; "
+                  f"test IoU@0.5 {scores}; at the thresholds chosen on validation "
+                  f"{operating}")
+        trained = self.epochs_run if self.epochs_trained is None else self.epochs_trained
+        if trained == 0:  # --resume of a run whose last epoch was done: scored again only
+            return (f"{self.out} was already complete ({_count(self.epochs_run, 'epoch')}): "
+                    f"nothing left to train; {result}; scored and exported again in "
+                    f"{self.seconds:.0f} s")
+        if trained < self.epochs_run:
+            head = (f"trained {_count(trained, 'more epoch')} to {self.out} "
+                    f"({self.epochs_run} in all; ")
+        else:
+            head = f"trained {_count(trained, 'epoch')} to {self.out} ("
+        return (f"{head}{result}) in {self.seconds:.0f} s ({self.captures_per_second:.1f} "
+                "captures/s)")
 
 
 def _atomic_save(obj, path: Path) -> None:
@@ -93,8 +114,37 @@ def _loaders(config: TrainConfig, splits, state):
     return train_set, sampler, loader(train_set, sampler), evaluation
 
 
+def _is_frames_folder(folder: Path) -> bool:
+    from schemas.frames import frames_shards
+
+    try:
+        frames_shards(folder)
+    except PaintlabelError:
+        return False
+    return True
+
+
+def _dataset_shards(dataset: Path):
+    """The labels/1 splits; a folder that is not one is named as typed (not its ``data/``),
+    saying what is accepted, and for frames the command that makes a dataset of them."""
+    dataset = Path(dataset)
+    if not (dataset / "data").is_dir():
+        if not dataset.is_dir():
+            what = "no such folder: give a labels/1 dataset, which paintlabel label writes"
+        elif _is_frames_folder(dataset):
+            what = f"a frames folder: run paintlabel label {dataset} first"
+        elif any(_is_frames_folder(child) for child in sorted(dataset.iterdir())
+                 if child.is_dir()):
+            what = f"a folder of frames folders: run paintlabel label {dataset} first"
+        else:
+            what = ("a labels/1 dataset has data/*.parquet: paintlabel label FRAMES_DIR "
+                    "writes one")
+        raise PaintlabelError(f"not a labels dataset ({what})", dataset)
+    return split_shards(dataset)
+
+
 def _check_dataset(config: TrainConfig):
-    splits, metadata = split_shards(config.dataset)
+    splits, metadata = _dataset_shards(config.dataset)
     for name in ("train", "validation"):
         rows = sum(pq.ParquetFile(shard).metadata.num_rows for shard in splits[name])
         if rows == 0:
@@ -165,10 +215,16 @@ def train(config: TrainConfig) -> TrainSummary:
     config.validate()
     if config.out is None:  # the workspace's runs/<preset>; config.json records where
         config = replace(config, out=workspace.run_dir(config.dataset, config.preset))
+    if config.device == "cuda" and not torch.cuda.is_available():  # before the run folder
+        raise PaintlabelError("--device cuda: no CUDA device is available")
     state = distributed.start(config.device)
     started = time.perf_counter()
+    out, fresh = Path(config.out), None
     try:
-        session = _start(config, Path(config.out), state)
+        splits, _ = _check_dataset(config)
+        if state.main:
+            fresh = _prepare_run_folder(out, config)
+        session = _start(config, out, state, splits)
         rerun = None
         if state.main:
             from paintlabel.train.rerun_train import TrainRerun
@@ -181,24 +237,24 @@ def train(config: TrainConfig) -> TrainSummary:
                 _save_epoch(session, epoch, record)
                 rerun.epoch(epoch + 1, record, session.net, session.device)
         summary = _finish(session, started)
+        summary.epochs_trained = max(0, config.epochs - session.start_epoch)
         if state.main:
             rerun.close()
         summary.seconds = time.perf_counter() - started
         return summary
+    except BaseException:
+        if fresh is not None:
+            _discard_unstarted(out, fresh)
+        raise
     finally:
         distributed.stop(state)
 
 
-def _start(config: TrainConfig, out: Path, state) -> _Session:
-    """Check the dataset, make (or take up) the run folder, build the model, optimiser,
-    loaders and schedule, and restore them from the checkpoint on ``--resume``."""
-    splits, _ = _check_dataset(config)
-    if state.main:
-        _prepare_run_folder(out, config)
+def _start(config: TrainConfig, out: Path, state, splits) -> _Session:
+    """Build the model, optimiser, loaders and schedule, and restore them from the
+    checkpoint on ``--resume``."""
     device = torch.device(config.device if config.device == "cpu" else
                           f"cuda:{state.local_rank}")
-    if config.device == "cuda" and not torch.cuda.is_available():
-        raise PaintlabelError("--device cuda: no CUDA device is available")
     # the seeds, then the model, optimiser, loaders and schedule: in this order, so that a
     # seed gives the same initial weights and the same shuffles on every run
     torch.manual_seed(config.seed)
@@ -209,7 +265,7 @@ def _start(config: TrainConfig, out: Path, state) -> _Session:
     schedule = recipe.build_schedule(config, optimizer, len(train_loader))
     session = _Session(config, out, state, device, net, net, optimizer, schedule, train_set,
                        sampler, train_loader, evaluation)
-    if config.resume and session.checkpoint_path.exists():
+    if config.resume and session.checkpoint_path.exists():  # checked by _prepare_run_folder
         _resume(session)
     if state.enabled:
         session.model = torch.nn.parallel.DistributedDataParallel(
@@ -244,12 +300,13 @@ def _epoch(session: _Session, epoch: int) -> dict:
     session.train_set.set_epoch(epoch)
     model.train()
     losses = []
-    bar = tqdm(session.train_loader, desc=f"epoch {epoch + 1}/{config.epochs}", unit="batch",
+    # the batches this epoch runs (--max-batches): the bar's total, and no batch loaded past it
+    batches = recipe.epoch_batches(config, len(session.train_loader))
+    bar = tqdm(itertools.islice(session.train_loader, batches), total=batches,
+               desc=f"epoch {epoch + 1}/{config.epochs}", unit="batch",
                disable=not (config.progress and state.main), leave=False)
     waited = time.perf_counter()
-    for step, (x, y, _) in enumerate(bar):
-        if config.max_batches is not None and step >= config.max_batches:
-            break
+    for x, y, _ in bar:
         session.loader_seconds += time.perf_counter() - waited
         computed = time.perf_counter()
         x, y = x.to(session.device), y.to(session.device)
@@ -342,21 +399,44 @@ def _changed_settings(previous: TrainConfig, config: TrainConfig) -> str:
     return ", ".join(changes)
 
 
-def _prepare_run_folder(out: Path, config: TrainConfig) -> None:
+@dataclass(frozen=True)
+class _Fresh:
+    """A run started anew in its folder: whether this run made the folder, and what was in it
+    already (subfolders ``--overwrite`` leaves); what else is there when it fails before its
+    first checkpoint is this run's, and is removed (:func:`_discard_unstarted`)."""
+
+    made: bool
+    kept: frozenset[str]
+
+
+def _prepare_run_folder(out: Path, config: TrainConfig) -> _Fresh | None:
+    """Check the run folder and start it (its config.json); None on ``--resume`` (the folder
+    has a checkpoint to continue), else what :func:`_discard_unstarted` needs."""
     if out.exists() and not out.is_dir():
         raise PaintlabelError("output path exists and is not a folder", out)
     config_path = out / "config.json"
-    if out.exists() and any(out.iterdir()):
-        if config.resume and config_path.exists():
-            saved = json.loads(config_path.read_text())
-            if saved.get("format") != RUN_FORMAT:
-                raise PaintlabelError("run folder from another paintlabel version", out)
-            previous = from_dict(saved["config"])
-            changed = _changed_settings(previous, config)
-            if changed:
-                raise PaintlabelError("--resume with another network or preprocessing than "
-                                      f"the run was started with ({changed})", out)
-            return
+    if config.resume:
+        if not (out / "checkpoint.pt").is_file():
+            started = out.is_dir() and any(out.iterdir())
+            raise PaintlabelError(
+                f"nothing to resume in {out}" + (
+                    " (no checkpoint.pt): "
+                    "--overwrite instead of --resume starts the run anew" if started else
+                    ": run without --resume to start"))
+        if not config_path.is_file():
+            raise PaintlabelError("checkpoint.pt without config.json: not a run folder of "
+                                  "paintlabel train", out)
+        saved = json.loads(config_path.read_text())
+        if saved.get("format") != RUN_FORMAT:
+            raise PaintlabelError("run folder from another paintlabel version", out)
+        previous = from_dict(saved["config"])
+        changed = _changed_settings(previous, config)
+        if changed:
+            raise PaintlabelError("--resume with another network or preprocessing than "
+                                  f"the run was started with ({changed})", out)
+        return None
+    made = not out.exists()
+    if not made and any(out.iterdir()):
         if not config.overwrite:
             raise PaintlabelError("run folder exists and is not empty (use --resume or "
                                   "--overwrite)", out)
@@ -367,9 +447,31 @@ def _prepare_run_folder(out: Path, config: TrainConfig) -> None:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise PaintlabelError(f"cannot write the run folder ({exc.strerror})", out) from None
+    fresh = _Fresh(made, frozenset(child.name for child in out.iterdir()))
     _atomic_text(config_path, json.dumps({"format": RUN_FORMAT, "paintlabel_version":
                                           __version__, "config": config.to_dict()},
                                          indent=2) + "\n")
+    return fresh
+
+
+def _discard_unstarted(out: Path, fresh: _Fresh) -> None:
+    """A fresh run that failed (an error, Ctrl-C) before its first checkpoint leaves nothing
+    that makes the next run refuse (``run folder exists``): what it wrote is removed, and
+    the folder itself if it made it. After a checkpoint the folder stays: ``--resume``
+    continues it."""
+    import shutil
+
+    if (out / "checkpoint.pt").exists() or not out.is_dir():
+        return
+    if fresh.made:
+        shutil.rmtree(out, ignore_errors=True)
+        return
+    for child in out.iterdir():
+        if child.name not in fresh.kept:
+            if child.is_dir() and not child.is_symlink():
+                shutil.rmtree(child, ignore_errors=True)
+            else:
+                child.unlink(missing_ok=True)
 
 
 # the stage protocol (paintlabel/stages.py): every stage is run(config) -> summary

@@ -2,8 +2,9 @@
 
 The ``authors`` and ``paper`` presets keep the authors' Adam with StepLR(30, 0.5) stepped
 once per epoch and the paper's BCE with ``pos_weight`` 20. ``onecycle`` and ``cosine`` are
-stepped once per *batch*, over exactly ``epochs x batches per epoch`` steps (so a short run
-still anneals to the end instead of stopping at the top of a StepLR staircase); the
+stepped once per *batch*, over exactly ``epochs x`` the batches an epoch runs (at most
+``--max-batches``) steps (so a short run still anneals to the end instead of stopping at the
+top of a StepLR staircase); the
 schedule's state is in the checkpoint, so ``--resume`` continues it step for step.
 """
 
@@ -19,6 +20,7 @@ from paintlabel.train.config import TrainConfig
 
 PER_BATCH_SCHEDULES = ("onecycle", "cosine")
 WARMUP_SHARE = 0.05  # cosine: a linear warm-up over the first 5 % of the steps
+ONECYCLE_WARMUP = 0.25  # onecycle: the learning rate rises over the first quarter
 
 
 def build_optimizer(config: TrainConfig, parameters) -> torch.optim.Optimizer:
@@ -29,10 +31,25 @@ def build_optimizer(config: TrainConfig, parameters) -> torch.optim.Optimizer:
                             weight_decay=config.weight_decay)
 
 
+def epoch_batches(config: TrainConfig, loader_batches: int) -> int:
+    """The batches an epoch runs: the loader's, at most ``max_batches``."""
+    if config.max_batches is None:
+        return loader_batches
+    return min(loader_batches, config.max_batches)
+
+
 def total_steps(config: TrainConfig, batches_per_epoch: int) -> int:
-    per_epoch = batches_per_epoch if config.max_batches is None else min(
-        batches_per_epoch, config.max_batches)
-    return max(1, config.epochs * per_epoch)
+    """The optimiser steps of the whole run (``batches_per_epoch``: the loader's; at most
+    ``max_batches`` of them run): what a per-batch schedule is laid out over."""
+    return max(1, config.epochs * epoch_batches(config, batches_per_epoch))
+
+
+def onecycle_warmup(steps: int) -> float:
+    """OneCycleLR's ``pct_start``: the first quarter of the steps — but where that puts the
+    peak at step 0 (its warm-up ends at step ``pct_start * steps - 1``: a run of 4 steps,
+    such as ``--epochs 2 --max-batches 2``), OneCycleLR divides by zero; there the peak is
+    at step 1."""
+    return 2 / steps if ONECYCLE_WARMUP * steps == 1 else ONECYCLE_WARMUP
 
 
 def build_schedule(config: TrainConfig, optimizer: torch.optim.Optimizer,
@@ -44,7 +61,8 @@ def build_schedule(config: TrainConfig, optimizer: torch.optim.Optimizer,
     if config.lr_schedule == "onecycle":
         # the peak is --lr; it starts at lr/25 and ends at lr/25e4 (PyTorch's defaults)
         return torch.optim.lr_scheduler.OneCycleLR(optimizer, max_lr=config.learning_rate,
-                                                   total_steps=steps, pct_start=0.25)
+                                                   total_steps=steps,
+                                                   pct_start=onecycle_warmup(steps))
     if config.lr_schedule == "cosine":
         warmup = max(1, round(WARMUP_SHARE * steps))
 

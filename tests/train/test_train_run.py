@@ -89,5 +89,5 @@ def test_torchrun_trains_with_two_cpu_processes(tiny_dataset, tmp_path):
          "--stride", "4", "--batch-size", "4", "--loader-workers", "0"],
         capture_output=True, text=True, env=env, timeout=120)
     assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.count("trained 1 epochs") == 1  # rank 0 reports
+    assert result.stdout.count("trained 1 epoch to") == 1  # rank 0 reports
     assert (out / "model.pt").is_file() and (out / "metrics.json").is_file()
