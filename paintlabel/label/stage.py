@@ -69,10 +69,18 @@ def _run(config: LabelConfig, sources: list[FrameSource], writers: dict[str, Sha
     pixels = {source.recording: _depth_pixels(source) for source in sources}
     rerun = (LabelRerun.for_sources(config.rrd, sources, config.split.guard_seconds)
              if config.rrd is not None else None)
-    bar = tqdm(desc="label", unit="capture", total=sum(s.rows for s in sources),
-               disable=not config.progress, leave=False)
+    total = sum(s.rows for s in sources)
+    bar = tqdm(desc="label", unit="capture", total=total, disable=not config.progress,
+               leave=False)
+    if config.engine == "ray":
+        bar.set_description("label (starting Ray)")
+    first = True
     try:
         for split, result in results:
+            if first:  # the clock starts at the first result: Ray's or a pool's start-up
+                first = False  # is no labelling, and would make the rate and ETA lie
+                bar.reset(total)
+                bar.set_description("label")
             stats.add(split, result, pixels[result.recording])
             if result.row is not None:
                 writers[split].write(result.row, result.nbytes)

@@ -2,6 +2,7 @@
 
 import hashlib
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -96,15 +97,67 @@ def test_same_seed_same_bytes_for_any_worker_count(make_frames, tmp_path):
     assert shard_bytes(other) != shard_bytes(one)
 
 
-def test_ray_data_pipeline_writes_the_same_dataset(make_frames, tmp_path):
-    pytest.importorskip("ray")
+class RecordingBar:
+    """Stands in for tqdm: what the stage's progress bar was told, in order."""
+
+    bars: list = []
+
+    def __init__(self, *args, total=None, **options):
+        self.total, self.n, self.events = total, 0, []
+        RecordingBar.bars.append(self)
+
+    def update(self, n=1):
+        self.n += n
+        self.events.append(("update", n))
+
+    def reset(self, total=None):
+        self.n = 0
+        self.events.append(("reset", total))
+
+    def set_description(self, text, refresh=True):
+        self.events.append(("description", text))
+
+    def close(self):
+        self.events.append(("close", None))
+
+
+def test_ray_data_pipeline_writes_the_same_dataset(make_frames, tmp_path, capfd, monkeypatch):
+    """Same bytes as the local engine; the work streams in tasks of a few captures, so the
+    bar counts captures as they arrive (issue 23: one block for the whole input, so the bar
+    sat at "1/50 [00:09<07:56]" and jumped to the end), its clock starting at the first
+    result, not at Ray's start; and none of Ray's INFO or WARNING lines reach the user."""
+    ray = pytest.importorskip("ray")
+    from paintlabel.label import ray_engine
+    from paintlabel.label.sources import open_sources
+
     frames = make_frames("rec", captures=24)
     local = tmp_path / "local"
     run([frames], local)
     ray_out = tmp_path / "ray"
+    monkeypatch.setattr(paintlabel.label.stage, "tqdm", RecordingBar)
+    RecordingBar.bars = []
+    capfd.readouterr()
     summary = run([frames], ray_out, engine="ray", workers=2)
+    err = capfd.readouterr().err
     assert summary.stats.written == 24
     assert shard_bytes(ray_out) == shard_bytes(local)
+    ray_lines = [line for line in err.splitlines()
+                 if re.search(r"\b(INFO|WARNING)\b", line) or "ray" in line.lower()]
+    assert not ray_lines, ray_lines
+    [bar] = RecordingBar.bars
+    assert bar.total == 24 and bar.n == 24
+    updates = [i for i, (kind, _) in enumerate(bar.events) if kind == "update"]
+    assert len(updates) == 24 and all(bar.events[i][1] == 1 for i in updates)
+    assert ("reset", 24) in bar.events[:updates[0]]  # the clock starts at the first result
+    # the input is cut into tasks of ROWS_PER_TASK captures, so results stream
+    assert ray_engine.ROWS_PER_TASK < 24
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             configure_logging=False)
+    try:
+        dataset = ray_engine.labelled_dataset(ray, open_sources([frames]), SplitRule(BLOCK, 0))
+        assert dataset.materialize().num_blocks() == -(-24 // ray_engine.ROWS_PER_TASK)
+    finally:
+        ray.shutdown()
 
 
 def test_guard_gaps_and_skips_are_counted(make_frames, tmp_path):
