@@ -4,6 +4,7 @@ any capture to the same bytes."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,7 +60,11 @@ class SegmentResult:
     report: object  # SimulationReport
 
 
-def simulate_segment(scene, renderer, job: SegmentJob) -> SegmentResult:
+def simulate_segment(scene, renderer, job: SegmentJob,
+                     progress: Callable[[int], None] | None = None) -> SegmentResult:
+    """The segment's frames, each rendered as it is simulated; ``progress(1)`` after each
+    capture (the stage's progress bar counts captures as they are made, not as a whole
+    segment's are written)."""
     from sim_robot.episodes import SimulationReport, on_table, simulate_frames
 
     report = SimulationReport()
@@ -71,6 +76,8 @@ def simulate_segment(scene, renderer, job: SegmentJob) -> SegmentResult:
         captures.append(render_capture(renderer, frame, job.seed, job.with_ir))
         frame.qpos = None  # rendered: the main process needs only the vertices
         frames.append(frame)
+        if progress is not None:
+            progress(1)
     return SegmentResult(job.segment, frames, captures, report)
 
 
@@ -78,13 +85,17 @@ def simulate_segment(scene, renderer, job: SegmentJob) -> SegmentResult:
 _WORKER: dict = {}
 
 
-def init_worker(scene_config) -> None:
+def init_worker(scene_config, progress=None) -> None:
+    """``progress``: a multiprocessing queue that gets a 1 for every capture rendered."""
     from sim_robot.render import SceneRenderer
     from sim_robot.scene import ClothScene
 
     scene = ClothScene(scene_config)
     _WORKER["scene"], _WORKER["renderer"] = scene, SceneRenderer(scene)
+    _WORKER["progress"] = progress
 
 
 def segment_in_worker(job: SegmentJob) -> SegmentResult:
-    return simulate_segment(_WORKER["scene"], _WORKER["renderer"], job)
+    queue = _WORKER.get("progress")
+    return simulate_segment(_WORKER["scene"], _WORKER["renderer"], job,
+                            None if queue is None else queue.put)

@@ -81,12 +81,15 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
     rerun = _open_rerun(config, scene)
     summary = SimulateSummary(out=out, truth=truth_path)
     episode_keys: dict[tuple[int, int], int] = {}  # (segment, local episode) -> episode
+    # counts captures as they are simulated and rendered (in this process or the workers),
+    # not as each finished segment is written: its clock starts at the first capture
+    bar = tqdm(total=config.captures, desc="simulate", unit="capture",
+               disable=not config.progress, leave=False)
+    progress = _Progress(bar, config.captures)
     try:
-        with _Segments(config, scene, scene_config) as segments, \
+        with _Segments(config, scene, scene_config, progress) as segments, \
                 K4ARecordingWriter(partial_mkv, _layout(config, scene)) as writer:
             truth = _TruthWriter(partial_truth, config, scene)
-            bar = tqdm(total=config.captures, desc="simulate", unit="capture",
-                       disable=not config.progress, leave=False)
             period_us = 1_000_000 // config.fps
             for result in segments:
                 _add_report(summary, result)
@@ -100,8 +103,6 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
                     if rerun is not None:
                         rerun.capture(frame, capture, timestamp_us)
                     summary.captures += 1
-                    bar.update()
-            bar.close()
             truth.close()
         partial_mkv.replace(out)
         partial_truth.replace(truth_path)
@@ -110,6 +111,7 @@ def simulate(config: SimulateConfig) -> SimulateSummary:
         partial_truth.unlink(missing_ok=True)
         raise
     finally:
+        bar.close()
         if rerun is not None:
             rerun.close()
     summary.seconds = time.perf_counter() - started
@@ -154,12 +156,39 @@ def depth_camera_pose(rig) -> np.ndarray:
     return pose
 
 
+class _Progress:
+    """The bar's count of captures simulated: ``add(n)`` from this process, or from the
+    workers' queue (``drain``). Its clock starts at the first capture (a worker's start-up
+    and the scene's compilation are no simulation, and would make the rate lie)."""
+
+    def __init__(self, bar, total: int):
+        self.bar, self.total, self.started = bar, total, False
+        self.queue = None
+
+    def add(self, n: int) -> None:
+        if not self.started:
+            self.started = True
+            self.bar.reset(self.total)
+        self.bar.update(n)
+
+    def drain(self) -> None:
+        import queue
+
+        while self.queue is not None:
+            try:
+                n = self.queue.get_nowait()
+            except (queue.Empty, OSError, ValueError):
+                return
+            self.add(n)
+
+
 class _Segments:
     """Context manager giving the recording's segments, simulated and rendered, in order:
     here for one worker, in spawned processes (each with its own GL context) for more."""
 
-    def __init__(self, config: SimulateConfig, scene, scene_config):
+    def __init__(self, config: SimulateConfig, scene, scene_config, progress: _Progress):
         self.config, self.scene, self.scene_config = config, scene, scene_config
+        self.progress = progress
         self.pool: ProcessPoolExecutor | None = None
         self.renderer = None
         # segments are simulated independently (in parallel with --workers); each starts
@@ -178,16 +207,27 @@ class _Segments:
         except Exception as exc:  # MuJoCo raises its own FatalError without a GL platform
             raise gl_error(exc) from None
         if self.config.workers == 1:
-            return (simulate_segment(self.scene, self.renderer, job) for job in self.jobs)
+            return (simulate_segment(self.scene, self.renderer, job, self.progress.add)
+                    for job in self.jobs)
+        context = multiprocessing.get_context("spawn")
+        self.progress.queue = context.Queue()
         self.pool = ProcessPoolExecutor(min(self.config.workers, len(self.jobs)),
-                                        mp_context=multiprocessing.get_context("spawn"),
-                                        initializer=init_worker,
-                                        initargs=(self.scene_config,))
+                                        mp_context=context, initializer=init_worker,
+                                        initargs=(self.scene_config, self.progress.queue))
         return self._from_pool()
 
     def _from_pool(self):
+        """The segments in order; while waiting for the next, the captures the workers
+        report go to the bar."""
+        from concurrent.futures import wait
+
+        futures = [self.pool.submit(segment_in_worker, job) for job in self.jobs]
         try:
-            yield from self.pool.map(segment_in_worker, self.jobs)
+            for future in futures:
+                while not wait([future], timeout=0.2).done:
+                    self.progress.drain()
+                self.progress.drain()
+                yield future.result()
         except BrokenProcessPool:
             raise PaintlabelError("a simulation worker process died (out of memory?); "
                                   "try fewer --workers") from None
@@ -195,6 +235,10 @@ class _Segments:
     def __exit__(self, *exc):
         if self.pool is not None:
             self.pool.shutdown(wait=True, cancel_futures=True)
+        if self.progress.queue is not None:
+            self.progress.drain()
+            self.progress.queue.close()
+            self.progress.queue = None
         if self.renderer is not None:
             self.renderer.close()
 

@@ -75,10 +75,16 @@ def test_truth_follows_the_contract(recording):
     assert uv.min() == 0 and np.isclose(uv.max(), 0.305)
 
 
-def test_same_seed_same_bytes_whatever_the_worker_count(recording, tmp_path):
+def test_same_seed_same_bytes_whatever_the_worker_count(recording, tmp_path, monkeypatch):
     out, _ = recording
     again = tmp_path / out.name  # same name: the recording id is the file stem
+    record_writes(monkeypatch)
     run(again, seed=1, ir=True, workers=2)
+    # the workers count each capture as they render it, before its segment is written
+    [bar] = RecordingBar.bars
+    assert bar.n == bar.total == CAPTURES
+    assert all(n == 1 for kind, n in bar.events if kind == "update")
+    assert [n for kind, n in bar.events if kind == "write"][0] >= 1
     assert again.read_bytes() == out.read_bytes()
     assert again.with_suffix(".truth.parquet").read_bytes() == \
         out.with_suffix(".truth.parquet").read_bytes()
@@ -177,3 +183,66 @@ def test_no_headless_renderer_is_one_clear_line(tmp_path):
                      env={"MUJOCO_GL": "no-such-backend"})
     assert_clean_error(result, "MUJOCO_GL=no-such-backend")
     assert not list(tmp_path.iterdir())
+
+
+class RecordingBar:
+    """Stands in for tqdm: what the stage's progress bar was told, in order."""
+
+    bars: list = []
+
+    def __init__(self, *args, total=None, **options):
+        self.total, self.n, self.events = total, 0, []
+        RecordingBar.bars.append(self)
+
+    def update(self, n=1):
+        self.n += n
+        self.events.append(("update", n))
+
+    def reset(self, total=None):
+        self.n = 0
+        self.events.append(("reset", total))
+
+    def set_description(self, text, refresh=True):
+        pass
+
+    def close(self):
+        self.events.append(("close", None))
+
+
+def record_writes(monkeypatch):
+    import paintlabel.simulate.stage as stage
+
+    write = stage._TruthWriter.write
+
+    def recorded(self, *args):
+        RecordingBar.bars[-1].events.append(("write", RecordingBar.bars[-1].n))
+        return write(self, *args)
+
+    monkeypatch.setattr(stage, "tqdm", RecordingBar)
+    monkeypatch.setattr(stage._TruthWriter, "write", recorded)
+    RecordingBar.bars = []
+
+
+def test_the_bar_counts_captures_as_they_are_simulated(tmp_path, monkeypatch):
+    """Issue 23: the bar counted captures as they were written, each segment's all at once
+    when it was done, so it sat at "1/50 [00:13<11:24]" and finished at 15 s. It counts each
+    capture as it is rendered, its clock starting at the first."""
+    import paintlabel.simulate.capture as capture
+
+    record_writes(monkeypatch)
+    render = capture.render_capture
+
+    def recorded(*args, **options):
+        RecordingBar.bars[-1].events.append(("render", RecordingBar.bars[-1].n))
+        return render(*args, **options)
+
+    monkeypatch.setattr(capture, "render_capture", recorded)
+    run(tmp_path / "r.mkv", seconds=0.8, segment_seconds=0.4)  # 4 captures, 2 segments
+    [bar] = RecordingBar.bars
+    assert bar.total == 4 and bar.n == 4
+    renders = [n for kind, n in bar.events if kind == "render"]
+    assert renders == [0, 1, 2, 3]  # each capture counted before the next is simulated
+    writes = [n for kind, n in bar.events if kind == "write"]
+    assert writes[0] == 2  # the first segment counted before any of it is written
+    first_update = next(i for i, (kind, _) in enumerate(bar.events) if kind == "update")
+    assert ("reset", 4) in bar.events[:first_update]
