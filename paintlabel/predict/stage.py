@@ -10,7 +10,9 @@ network's crop), ``NAME.grasp.json`` (``paintlabel.grasp``'s choice at the model
 operating point: the thresholds of ``thresholds.json`` or ``onnx.json``, 0.5 for a model
 without them) and ``NAME.overlay.png`` (the Fig. 1-style figure, regions at the same
 thresholds); ``predictions.jsonl`` lists them all and ``predict.json`` says which model,
-backend and thresholds were used.
+backend and thresholds were used. Where the input carries the depth camera's pose in the
+world (a simulated recording, its frames and labels: ``camera_pose``), each grasp has its
+world ``poses`` too, as ``paintlabel grasp`` gives them (docs/contracts.md).
 """
 
 from __future__ import annotations
@@ -22,9 +24,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import pyarrow.parquet as pq
 from tqdm import tqdm
 
 from paintlabel.errors import PaintlabelError
+from paintlabel.grasp.inputs import Camera
 from paintlabel.io.atomic import atomic_output_dir
 from paintlabel.io.png import decode_png, encode_png
 from paintlabel.predict.config import PredictConfig
@@ -47,53 +51,149 @@ class PredictSummary:
         at = ", ".join(f"{name} {value:.3f}" for name, value in self.thresholds.items())
         source = ("chosen on validation" if self.thresholds_chosen else
                   "the default: the model has no chosen thresholds")
-        return (f"predicted {self.captures} captures ({self.grasps} with a grasp) to "
+        captures = f"{self.captures} capture" + ("" if self.captures == 1 else "s")
+        return (f"predicted {captures} ({self.grasps} with a grasp) to "
                 f"{self.out} in {self.seconds:.1f} s with {self.model} ({self.backend}) at "
                 f"thresholds {at} ({source})")
 
 
-def depth_images(source: Path) -> Iterator[tuple[str, np.ndarray]]:
-    """(name, uint16 depth) of every capture in a frames/labels folder, recording or PNG."""
-    source = Path(source)
-    if source.is_file() and source.suffix.lower() == ".png":
-        depth = decode_png(source.read_bytes())
-        if depth is None or depth.dtype != np.uint16 or depth.ndim != 2:
-            raise PaintlabelError("not a 16-bit single-channel depth PNG", source)
-        yield source.stem, depth
-        return
+ACCEPTED = "give a frames folder, a labels dataset, a .mkv recording or a 16-bit depth PNG"
+EBML_MAGIC = b"\x1a\x45\xdf\xa3"  # the first bytes of every Matroska file
+
+
+def _kind(source: Path) -> str:
+    """``png``, ``recording``, ``labels`` or ``frames``; anything else is one line saying
+    what predict reads."""
     if source.is_file():
-        yield from _recording_depth(source)
-        return
+        if source.suffix.lower() == ".png":
+            return "png"
+        if source.suffix.lower() == ".mkv":
+            return "recording"  # one that is not Matroska: the reader says what is wrong
+        with source.open("rb") as file:
+            if file.read(4) == EBML_MAGIC:
+                return "recording"
+        raise PaintlabelError(f"not an input predict reads: {ACCEPTED}", source)
+    if not source.is_dir():
+        raise PaintlabelError(f"no such file or folder: {ACCEPTED}", source)
+    return "labels" if (source / "data").is_dir() else "frames"
+
+
+def _shards(source: Path, kind: str) -> tuple[list[Path], dict]:
+    """The Parquet shards of a frames folder or labels dataset, and its metadata."""
     from schemas.frames import frames_shards
     from schemas.labels import LABELS_V1
-    from schemas.parquet import contract_shards, iter_rows
+    from schemas.parquet import contract_shards
 
-    if (source / "data").is_dir():
-        shards, _ = contract_shards(source / "data", LABELS_V1)
-    else:
-        shards, _ = frames_shards(source)
-    for row in iter_rows(shards, ["recording", "capture_index", "depth"], batch_rows=16):
-        if row["depth"] is None:
-            continue
-        depth = decode_png(row["depth"]["bytes"])
-        if depth is not None:
-            yield f"{row['recording']}-{row['capture_index']:06d}", depth
+    if kind == "labels":
+        return contract_shards(source / "data", LABELS_V1)
+    try:
+        return frames_shards(source)
+    except PaintlabelError as exc:
+        if exc.path != source:  # a shard of the folder is bad: that error names it
+            raise
+        reason = str(exc).removeprefix(f"{source}: ")
+        raise PaintlabelError(f"{reason}: {ACCEPTED}", source) from None
 
 
-def _recording_depth(path: Path) -> Iterator[tuple[str, np.ndarray]]:
+class DepthInput:
+    """The captures of one input: ``(name, uint16 depth, posed Camera or None)`` each, and
+    how many there are as far as known before reading them (:attr:`total`: a frames or
+    labels folder's Parquet row counts, less :attr:`skipped` rows without depth once read;
+    1 for a PNG; None for a recording, whose captures are only known by reading it all).
+    The camera is given where the input carries the depth camera's pose in the world (a
+    simulated recording, its frames and labels): grasps then get world poses."""
+
+    def __init__(self, source: Path):
+        self.source = Path(source)
+        self.kind = _kind(self.source)
+        self.skipped = 0
+        self._rows: int | None = None
+        if self.kind in ("frames", "labels"):
+            self.shards, self.metadata = _shards(self.source, self.kind)
+            self._rows = sum(pq.ParquetFile(shard).metadata.num_rows for shard in self.shards)
+
+    @property
+    def total(self) -> int | None:
+        if self.kind == "png":
+            return 1
+        return None if self._rows is None else self._rows - self.skipped
+
+    def __iter__(self) -> Iterator[tuple[str, np.ndarray, Camera | None]]:
+        if self.kind == "png":
+            depth = decode_png(self.source.read_bytes())
+            if depth is None or depth.dtype != np.uint16 or depth.ndim != 2:
+                raise PaintlabelError("not a 16-bit single-channel depth PNG", self.source)
+            yield self.source.stem, depth, None
+        elif self.kind == "recording":
+            yield from _recording_depth(self.source)
+        else:
+            yield from self._rows_depth()
+
+    def _camera(self, recording: str) -> Camera | None:
+        facts = (self.metadata.get("recordings", {}).get(recording) if self.kind == "labels"
+                 else self.metadata)
+        return _posed_camera(recording, facts)
+
+    def _rows_depth(self) -> Iterator[tuple[str, np.ndarray, Camera | None]]:
+        from schemas.parquet import iter_rows
+
+        cameras: dict[str, Camera | None] = {}
+        for row in iter_rows(self.shards, ["recording", "capture_index", "depth"],
+                             batch_rows=16):
+            depth = None if row["depth"] is None else decode_png(row["depth"]["bytes"])
+            if depth is None:
+                self.skipped += 1
+                continue
+            recording = row["recording"]
+            if recording not in cameras:
+                cameras[recording] = self._camera(recording)
+            yield f"{recording}-{row['capture_index']:06d}", depth, cameras[recording]
+
+
+def _posed_camera(recording: str, facts: dict | None) -> Camera | None:
+    """The depth camera of a recording's facts (calibration, modes, ``camera_pose``), only
+    where its pose in the world is known: without one a grasp has no world poses anyway."""
+    from paintlabel.grasp.dataset import camera_of
+
+    if not facts or facts.get("camera_pose") is None:
+        return None
+    return camera_of({"recordings": {recording: facts}}, recording)
+
+
+def capture_count(source: Path) -> int | None:
+    """The captures of an input as known without reading them (:attr:`DepthInput.total`)."""
+    return DepthInput(source).total
+
+
+def depth_images(source: Path) -> Iterator[tuple[str, np.ndarray]]:
+    """(name, uint16 depth) of every capture in a frames/labels folder, recording or PNG."""
+    for name, depth, _ in DepthInput(source):
+        yield name, depth
+
+
+def _recording_depth(path: Path) -> Iterator[tuple[str, np.ndarray, Camera | None]]:
     from paintlabel.k4a.color_formats import decode_depth
     from paintlabel.k4a.recording import open_recording
+    from schemas.frames import CAMERA_POSE_TAG, parse_camera_pose
 
     with open_recording(path) as recording:
-        track = recording.info.tracks.get("depth")
+        info = recording.info
+        track = info.tracks.get("depth")
         if track is None:
             raise PaintlabelError("recording has no depth track", path)
+        try:
+            pose = parse_camera_pose(info.file_tags.get(CAMERA_POSE_TAG))
+        except ValueError:
+            pose = None  # unusable: as extract, which leaves it out with a warning
+        camera = _posed_camera(path.stem, {
+            "calibration": info.calibration_raw, "depth_mode": info.depth_mode,
+            "color_mode": info.color_mode, "camera_pose": pose})
         for capture in recording.captures():
             image = capture.images.get("depth")
             if image is not None:
                 depth = decode_depth(recording.read(image), track.fourcc, track.width,
                                      track.height)
-                yield f"{path.stem}-{capture.index:06d}", np.asarray(depth, np.uint16)
+                yield f"{path.stem}-{capture.index:06d}", np.asarray(depth, np.uint16), camera
 
 
 def _thresholds_from(model: Path, chosen: bool) -> str:
@@ -120,14 +220,17 @@ def predict(config: PredictConfig) -> PredictSummary:
     summary = PredictSummary(out=Path(config.out), thresholds=dict(segmenter.thresholds),
                              thresholds_chosen=segmenter.thresholds_chosen, model=model,
                              backend=segmenter.backend)
-    images = depth_images(config.source)
+    source = DepthInput(config.source)
+    images = iter(source)
+    first_started = time.time()  # the clock of tqdm's rate
     first = next(images, None)
     if first is None:
         raise PaintlabelError("no depth image to predict on", config.source)
     # the first image is segmented before the output folder and the progress bar exist, so
     # a wrong input is one line and nothing written
     try:
-        head = (*first, *segment_with_probabilities(segmenter, first[1], name=first[0]))
+        head = (*first, *segment_with_probabilities(segmenter, first[1], camera=first[2],
+                                                    name=first[0]))
     except PaintlabelError as exc:
         raise PaintlabelError(str(exc), config.source) from None
     rerun = None
@@ -138,17 +241,22 @@ def predict(config: PredictConfig) -> PredictSummary:
 
     def observed():
         yield head
-        for name, depth in images:
+        for name, depth, camera in images:
             try:
-                yield name, depth, *segment_with_probabilities(segmenter, depth, name=name)
+                yield name, depth, camera, *segment_with_probabilities(
+                    segmenter, depth, camera=camera, name=name)
             except PaintlabelError as exc:
                 raise PaintlabelError(str(exc), config.source) from None
 
     with atomic_output_dir(config.out, config.overwrite) as staging:
         lines = []
-        for number, (name, _depth, observation, probability) in enumerate(tqdm(
-                observed(), unit="capture", desc="predict", disable=not config.progress,
-                leave=False)):
+        bar = tqdm(observed(), total=source.total, unit=" captures", desc="predict",
+                   disable=not config.progress, leave=False)
+        if not bar.disable:  # the rate counts the first capture's time, segmented above
+            bar.start_t = bar.last_print_t = first_started
+        for number, (name, _depth, _camera, observation, probability) in enumerate(bar):
+            if source.total is not None and bar.total != source.total:
+                bar.total = source.total  # rows without depth, skipped
             for cls, image in zip(MASK_CLASSES, probability, strict=True):  # true p * 255
                 (staging / f"{name}.{cls}.png").write_bytes(encode_png(image))
             # the observation's maps put each class's threshold at 0.5: the default
@@ -163,6 +271,7 @@ def predict(config: PredictConfig) -> PredictSummary:
             summary.grasps += grasp.found
             if rerun is not None:
                 rerun.capture(number, name, observation, probability, grasp)
+        bar.close()
         (staging / "predictions.jsonl").write_text("\n".join(lines) + "\n")
         (staging / "predict.json").write_text(json.dumps({
             "model": str(model), "backend": segmenter.backend,

@@ -44,3 +44,23 @@ def depth_png(tmp_path, frames) -> Path:
 def no_torch(tmp_path_factory) -> dict[str, str]:
     """Environment for a subprocess in which ``import torch`` raises ImportError."""
     return blocked_import_env(tmp_path_factory.mktemp("no-torch"), "torch")
+
+
+@pytest.fixture(scope="package")
+def simulated(tmp_path_factory) -> dict[str, Path]:
+    """A tiny simulated recording (3 captures; its depth camera's pose in the file's tags),
+    its frames folder and its labels dataset — what the shipped model was trained on, and
+    inputs that carry a camera pose: ``{"recording", "frames", "labels"}``."""
+    from paintlabel.extract import ExtractConfig, extract
+    from paintlabel.label import LabelConfig, SplitRule, label
+    from paintlabel.simulate import SimulateConfig, simulate
+
+    root = tmp_path_factory.mktemp("sim-ws")
+    recording = root / "recordings" / "sim.mkv"
+    simulate(SimulateConfig(out=recording, seconds=0.6, seed=4, progress=False))
+    frames = root / "frames" / "sim"
+    extract(ExtractConfig(recording=recording, out=frames, progress=False))
+    labels = root / "labels"
+    label(LabelConfig(frames=[frames], out=labels, paint="sim", progress=False,
+                      split=SplitRule(block_seconds=0.2, guard_seconds=0.0)))
+    return {"recording": recording, "frames": frames, "labels": labels}
