@@ -228,6 +228,9 @@ def _run(recording: K4ARecording, config: ExtractConfig, keys: list[str], name: 
             if rerun is not None:
                 _log_capture(rerun, encoded, info.color_format)
             bar.update()
+        if not bar.disable and bar.total != bar.n:  # the timecodes' estimate was off
+            bar.total = bar.n
+            bar.refresh()
     finally:
         bar.close()
         if rerun is not None:

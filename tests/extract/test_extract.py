@@ -196,3 +196,40 @@ def test_an_unusable_camera_pose_tag_is_left_out_with_a_warning(make_recording, 
     assert FRAMES_V2.validate(pq.read_schema(summary.shards[0]))["camera_pose"] is None
     assert any("PAINTLABEL_DEPTH_CAMERA_POSE is unusable" in w for w in summary.warnings)
     assert summary.captures_written == 2
+
+
+class RecordingBar:
+    """Stands in for tqdm: its total and count, and what the count was when it closed."""
+
+    bars: list = []
+
+    def __init__(self, *args, total=None, **options):
+        self.total, self.n, self.closed_at, self.disable = total, 0, None, False
+        RecordingBar.bars.append(self)
+
+    def update(self, n=1):
+        self.n += n
+
+    def refresh(self):
+        pass
+
+    def close(self):
+        self.closed_at = (self.n, self.total)
+
+
+@pytest.mark.parametrize("options", [{}, {"start_s": 0.1}, {"end_s": 0.1},
+                                     {"start_s": 0.05, "end_s": 0.15, "every": 2}])
+def test_the_bar_counts_every_capture_and_ends_full(make_recording, tmp_path, monkeypatch,
+                                                     options):
+    """The bar's total is estimated from the recording's timecodes before a capture is
+    read; a --start or --end cut made it one too many (issue 23's check of extract's bar:
+    it ended at 15/16). It ends at the count extracted."""
+    import paintlabel.extract.stage as stage
+
+    monkeypatch.setattr(stage, "tqdm", RecordingBar)
+    RecordingBar.bars = []
+    summary = run(make_recording(captures=8), tmp_path / "frames", **options)
+    [bar] = RecordingBar.bars
+    assert bar.n == summary.captures_written > 0
+    assert bar.closed_at == (summary.captures_written, summary.captures_written)
+    assert abs(bar.total - summary.captures_written) <= 1  # the estimate, within one
