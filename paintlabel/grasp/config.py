@@ -29,11 +29,11 @@ class GraspConfig:
                                   "the --config file)")
         check_bounds(self)
         out = Path(self.out)
+        if out.is_dir():
+            raise PaintlabelError("output path is a folder: --out names the figure, FILE.png",
+                                  out)
         if out.suffix.lower() != ".png":
             raise PaintlabelError("--out writes the figure as a PNG: name it FILE.png", out)
-        if out.is_dir():
-            raise PaintlabelError("--out is a folder, not a file: name the figure FILE.png",
-                                  out)
         if out.exists() and not self.overwrite:
             raise PaintlabelError("exists (use --overwrite to replace it)", out)
         if self.method not in METHODS:

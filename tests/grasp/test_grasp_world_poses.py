@@ -37,7 +37,7 @@ def test_grasp_prints_world_poses_on_the_table(simulated_dataset, tmp_path):
     half = SceneConfig().workspace_m / 2
     for split, index, capture in flat:
         result = run_cli("grasp", simulated_dataset, "--split", split, "--index", index,
-                         "--out", tmp_path / "fig.png")
+                         "--out", tmp_path / "fig.png", "--overwrite")
         assert result.returncode == 0, result.stderr
         body = json.loads(result.stdout)
         assert body["capture_index"] == capture and body["found"], body
