@@ -47,6 +47,9 @@ MAX_METADATA_BYTES = 64 << 20
 # its Info last, so a recording cut off while recording has none; it always uses 1 µs).
 K4A_TIMECODE_SCALE_NS = 1000
 
+# what a recording is, for every "not a recording" message: what is accepted, what makes one
+RECORDING_HINT = "an Azure Kinect recording is a .mkv from k4arecorder or paintlabel simulate"
+
 
 @dataclass(frozen=True)
 class BlockRef:
@@ -247,16 +250,17 @@ def open_matroska(path: str | Path) -> MatroskaFile:
 def _index(mkv: MatroskaFile) -> None:
     path = mkv.path
     if mkv.file_size == 0:
-        raise RecordingError("empty file, not a recording", path)
+        raise RecordingError(f"empty file, not a recording ({RECORDING_HINT})", path)
     head = os.pread(mkv._fd, 4, 0)
     if head != ids.EBML.to_bytes(4, "big"):
-        raise RecordingError("not a Matroska file (no EBML header)", path)
+        raise RecordingError(f"not a Matroska file: no EBML header ({RECORDING_HINT})", path)
     header = mkv._header(0, mkv.file_size)
     if header is None:
-        raise RecordingError("not a Matroska file (EBML header is cut off)", path)
+        raise RecordingError(f"not a Matroska file: EBML header is cut off ({RECORDING_HINT})",
+                             path)
     _, size, header_len = header
     if size == UNKNOWN_SIZE or header_len + size > mkv.file_size or size > 4096:
-        raise RecordingError("not a Matroska file (broken EBML header)", path)
+        raise RecordingError(f"not a Matroska file: broken EBML header ({RECORDING_HINT})", path)
     _check_doc_type(mkv.read(header_len, size), path)
 
     pos = header_len + size

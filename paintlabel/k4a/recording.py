@@ -19,7 +19,13 @@ from paintlabel.errors import RecordingError
 from paintlabel.k4a import matroska_ids as ids
 from paintlabel.k4a import modes
 from paintlabel.k4a.mkv_metadata import Tag, TrackInfo
-from paintlabel.k4a.mkv_reader import BlockRef, Damage, MatroskaFile, open_matroska
+from paintlabel.k4a.mkv_reader import (
+    RECORDING_HINT,
+    BlockRef,
+    Damage,
+    MatroskaFile,
+    open_matroska,
+)
 from paintlabel.k4a.pairing import pair_captures, sync_delays_ns
 
 IMAGE_TRACKS = ("color", "depth", "ir")
@@ -174,7 +180,8 @@ def _recording_info(mkv: MatroskaFile) -> RecordingInfo:
     if tracks["ir"] is None:
         tracks["ir"] = _track_by_name(mkv, "DEPTH_IR")
     if all(track is None for track in tracks.values()):
-        raise RecordingError("no COLOR, DEPTH or IR track: not an Azure Kinect recording", path)
+        raise RecordingError(f"no COLOR, DEPTH or IR track: not an Azure Kinect recording "
+                             f"({RECORDING_HINT})", path)
     image_tracks = {key: _image_track(path, key, track)
                     for key, track in tracks.items() if track is not None}
     if not mkv.clusters:

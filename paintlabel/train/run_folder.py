@@ -22,7 +22,8 @@ def load_run(run: Path, device: str = "cpu") -> tuple[torch.nn.Module, TrainConf
     run = Path(run)
     path = run / "model.pt"
     if not path.is_file():
-        raise PaintlabelError("not a paintlabel run folder (no model.pt)", run)
+        raise PaintlabelError("not a paintlabel run folder: no model.pt (paintlabel train "
+                              "writes one)", run)
     try:
         saved = torch.load(path, map_location=device, weights_only=False)
     except Exception as exc:  # torch raises many kinds for a bad file

@@ -25,8 +25,10 @@ def viewer_of(path: Path) -> Viewer:
     if path.is_file():
         raise PaintlabelError("not something paintlabel view shows: give a .rrd, a .mkv "
                               "recording or a workspace folder", path)
-    raise PaintlabelError("not a paintlabel output folder (a frames folder, labels dataset, "
-                          "training run, predict or eval folder)", path)
+    raise PaintlabelError("not a paintlabel output folder: view shows a frames folder "
+                          "(paintlabel extract), a labels dataset (label), a training run "
+                          "(train), a predict folder (predict) or an eval folder (eval-grasp)",
+                          path)
 
 
 def kind_of(path: Path) -> str:

@@ -170,3 +170,15 @@ def test_a_recording_cut_before_its_first_frame_is_one_plain_line(make_recording
         max_depth = max(max_depth, depth)
     assert max_depth <= 1, line
     assert_nothing_written(out)
+
+
+def test_what_is_not_a_recording_is_told_what_one_is_and_what_makes_it(tmp_path):
+    for name, body in (("photo.jpg", b"\xff\xd8\xff\xe0 not a recording"), ("empty.mkv", b""),
+                       ("cut.mkv", bytes.fromhex("1a45dfa3"))):
+        path = tmp_path / name
+        path.write_bytes(body)
+        out = tmp_path / f"out-{name}"
+        assert_clean_error(run_cli("extract", path, "--out", out), name,
+                           "an Azure Kinect recording is a .mkv from k4arecorder or "
+                           "paintlabel simulate")
+        assert_nothing_written(out)

@@ -55,7 +55,8 @@ def test_export_writes_a_model_folder_that_agrees_with_torch(tiny_run, tmp_path)
 def test_export_of_what_is_not_a_run_is_one_line_and_writes_nothing(tiny_run, tmp_path):
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert_clean_error(run_cli("export", empty), "not a paintlabel run folder (no model.pt)")
+    assert_clean_error(run_cli("export", empty), "not a paintlabel run folder: no model.pt "
+                                                 "(paintlabel train writes one)")
     broken = tmp_path / "broken"
     broken.mkdir()
     (broken / "model.pt").write_bytes(b"not a torch file")
