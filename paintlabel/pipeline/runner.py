@@ -68,6 +68,8 @@ def why_run(stage: Stage, lock: Lock, forced: bool) -> str | None:
     entry = lock.stages.get(stage.name)
     if entry is None:
         return "never ran"
+    if "failed" in entry:
+        return "failed the last time"
     if "fingerprint" not in entry:  # marked as started, never recorded as finished
         return "did not finish: stopped or killed"
     now, then = fingerprint(stage, lock.cache), entry["fingerprint"]
@@ -156,10 +158,15 @@ def run_pipeline(pipeline: Pipeline, *, until: str | None = None, force: tuple[s
             lock.save()
             stage_started = time.perf_counter()
             config = for_rerun(stage.kind, stage.config, _can_resume(stage))
-            if stage.torchrun > 1:
-                line = train_under_torchrun(config, stage.torchrun)
-            else:
-                line = stage.kind.run(config).line()
+            try:
+                if stage.torchrun > 1:
+                    line = train_under_torchrun(config, stage.torchrun)
+                else:
+                    line = stage.kind.run(config).line()
+            except PaintlabelError as exc:  # its one line stays the user's; the lock says why
+                lock.stages[stage.name]["failed"] = str(exc)
+                lock.save()
+                raise
             lock.stages[stage.name] = {"fingerprint": fingerprint(stage, lock.cache),
                                        "output": str(stage.output),
                                        "output_digest": lock.cache.path(stage.output),

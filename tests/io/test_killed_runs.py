@@ -89,9 +89,12 @@ def test_label_after_a_kill_removes_the_partial_folder(make_recording, tmp_path)
     recording = make_recording("rec", captures=CAPTURES)
     frames = tmp_path / "ws" / "frames"
     extract(ExtractConfig(recording=recording, out=frames / "rec", progress=False))
-    # the same name as the output: the dataset card is titled after its folder
-    reference = tmp_path / "reference" / "labels"
-    label(LabelConfig(frames=[frames], out=reference, progress=False))
+    # made where the killed run writes, then moved aside: the dataset card names its folder
+    # as label was given it (its loading snippet runs as printed)
     out = tmp_path / "ws" / "labels"
+    label(LabelConfig(frames=[frames], out=out, progress=False))
+    reference = tmp_path / "reference" / "labels"
+    reference.parent.mkdir()
+    out.rename(reference)
     _kill_rerun_and_check(["label", frames, "--out", out], out, reference)
     assert os.listdir(out / "data")  # a dataset, not an empty folder

@@ -97,10 +97,12 @@ def test_killed_mid_stage_then_run_again_gives_the_uninterrupted_outputs(demo, t
             break
     os.killpg(process.pid, signal.SIGKILL)  # the runner and the stage's worker processes
     process.wait()
-    assert not (tmp_path / "datasets/sim/pipeline.lock.json").exists()
+    # the lock holds only simulate's mark of having started: nothing taken as done
+    killed = lock(tmp_path, "datasets/sim")
+    assert set(killed) == {"simulate"} and "fingerprint" not in killed["simulate"]
     result = run("demo.toml", tmp_path, *sets(TINY_DEMO), "--until", "label")
     assert result.returncode == 0, result.stderr
-    assert "[1/3] simulate: running (never ran)" in result.stdout
+    assert "[1/3] simulate: running (did not finish: stopped or killed)" in result.stdout
     assert "[3/3] label: ran in" in result.stdout
     after = lock(tmp_path, "datasets/sim")
     for stage in ("simulate", "extract", "label"):  # byte-identical to the uninterrupted run
@@ -115,11 +117,14 @@ def test_a_failing_stage_keeps_the_stages_before_it_and_the_next_run_resumes(tmp
     errors = [line for line in bad.stderr.splitlines() if "error:" in line]
     assert len(errors) == 1 and errors[0].startswith("paintlabel: error:")
     assert "nosuch" in errors[0] and bad.stderr.rstrip().endswith(errors[0])
-    assert set(lock(tmp_path, "datasets/sim")) == {"simulate", "extract"}
+    stages = lock(tmp_path, "datasets/sim")
+    assert {name for name, entry in stages.items() if "fingerprint" in entry} == {
+        "simulate", "extract"}
+    assert "nosuch" in stages["label"]["failed"]  # why it failed, not taken as done
     good = run("demo.toml", tmp_path, *sets(TINY_DEMO), "--until", "label")
     assert good.returncode == 0, good.stderr
     assert "[1/3] simulate: up to date" in good.stdout
-    assert "[3/3] label: running (never ran)" in good.stdout
+    assert "[3/3] label: running (failed the last time)" in good.stdout
 
 
 @pytest.mark.slow  # about a minute: training under torchrun and a grasp table
