@@ -77,3 +77,28 @@ def blocked_import_env(folder: Path, package: str) -> dict[str, str]:
                            text=True)
     assert check.returncode != 0 and f"{package} is blocked" in check.stderr, check.stderr
     return {"PYTHONPATH": path}
+
+
+class RecordingBar:
+    """Stands in for tqdm where a test checks what a stage's progress bar was told, in order
+    (``monkeypatch.setattr(stage_module, "tqdm", RecordingBar)``; ``bars`` reset per test)."""
+
+    bars: list = []
+
+    def __init__(self, *args, total=None, **options):
+        self.total, self.n, self.events = total, 0, []
+        RecordingBar.bars.append(self)
+
+    def update(self, n=1):
+        self.n += n
+        self.events.append(("update", n))
+
+    def reset(self, total=None):
+        self.n = 0
+        self.events.append(("reset", total))
+
+    def set_description(self, text, refresh=True):
+        self.events.append(("description", text))
+
+    def close(self):
+        self.events.append(("close", None))

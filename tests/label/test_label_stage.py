@@ -13,7 +13,7 @@ import paintlabel.label
 from paintlabel.io.png import decode_png
 from paintlabel.label import LabelConfig, SplitRule, label
 from schemas import LABELS_V1
-from tests.helpers import run_cli
+from tests.helpers import RecordingBar, run_cli
 
 BLOCK = 0.1  # seconds: three captures at 30 fps, so a 2 s recording has 20 blocks
 
@@ -95,30 +95,6 @@ def test_same_seed_same_bytes_for_any_worker_count(make_frames, tmp_path):
     other = tmp_path / "other"
     run([frames], other, split=SplitRule(BLOCK, 0.04, seed=6))
     assert shard_bytes(other) != shard_bytes(one)
-
-
-class RecordingBar:
-    """Stands in for tqdm: what the stage's progress bar was told, in order."""
-
-    bars: list = []
-
-    def __init__(self, *args, total=None, **options):
-        self.total, self.n, self.events = total, 0, []
-        RecordingBar.bars.append(self)
-
-    def update(self, n=1):
-        self.n += n
-        self.events.append(("update", n))
-
-    def reset(self, total=None):
-        self.n = 0
-        self.events.append(("reset", total))
-
-    def set_description(self, text, refresh=True):
-        self.events.append(("description", text))
-
-    def close(self):
-        self.events.append(("close", None))
 
 
 def test_ray_data_pipeline_writes_the_same_dataset(make_frames, tmp_path, capfd, monkeypatch):

@@ -12,7 +12,7 @@ from paintlabel.k4a.recording import open_recording
 from paintlabel.label.paint_file import builtin_paint_text
 from paintlabel.simulate import SimulateConfig, simulate
 from schemas import TRUTH_V1
-from tests.helpers import assert_clean_error, run_cli
+from tests.helpers import RecordingBar, assert_clean_error, run_cli
 
 CAPTURES = 8  # 1.6 s at 5 fps
 
@@ -183,30 +183,6 @@ def test_no_headless_renderer_is_one_clear_line(tmp_path):
                      env={"MUJOCO_GL": "no-such-backend"})
     assert_clean_error(result, "MUJOCO_GL=no-such-backend")
     assert not list(tmp_path.iterdir())
-
-
-class RecordingBar:
-    """Stands in for tqdm: what the stage's progress bar was told, in order."""
-
-    bars: list = []
-
-    def __init__(self, *args, total=None, **options):
-        self.total, self.n, self.events = total, 0, []
-        RecordingBar.bars.append(self)
-
-    def update(self, n=1):
-        self.n += n
-        self.events.append(("update", n))
-
-    def reset(self, total=None):
-        self.n = 0
-        self.events.append(("reset", total))
-
-    def set_description(self, text, refresh=True):
-        pass
-
-    def close(self):
-        self.events.append(("close", None))
 
 
 def record_writes(monkeypatch):
