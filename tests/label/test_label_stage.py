@@ -97,6 +97,7 @@ def test_same_seed_same_bytes_for_any_worker_count(make_frames, tmp_path):
     assert shard_bytes(other) != shard_bytes(one)
 
 
+@pytest.mark.slow  # a local Ray's start and its tasks: 40-80 s on 2 cores (CI runs it)
 def test_ray_data_pipeline_writes_the_same_dataset(make_frames, tmp_path, capfd, monkeypatch):
     """Same bytes as the local engine; the work streams in tasks of a few captures, so the
     bar counts captures as they arrive (issue 23: one block for the whole input, so the bar
