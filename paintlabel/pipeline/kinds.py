@@ -47,11 +47,6 @@ def train_under_torchrun(config, processes: int) -> str:
     return f"{lines[-1] if lines else 'trained'} ({processes} processes under torchrun)"
 
 
-def default_output(kind: Kind, stage: str, workspace: Path, config) -> Path:
-    """Where a stage writes in the workspace unless its table says otherwise."""
-    return kind.default_out(workspace, stage, config)
-
-
 def paths_of(value) -> list[Path]:
     """The input paths in a field's value (None, a path, or a list of paths); the words
     eval-grasp's segmenter may be instead ("shipped", "oracle") are not paths."""

@@ -29,7 +29,7 @@ from typing import Any
 
 from paintlabel.config import from_table, read_config_file
 from paintlabel.errors import PaintlabelError
-from paintlabel.pipeline.kinds import REFERENCE, Kind, check_kind, default_output, paths_of
+from paintlabel.pipeline.kinds import REFERENCE, Kind, check_kind, paths_of
 
 TOP_LEVEL = ("workspace", "description")
 UNSET = "\0unset"  # an override that removes a key from a stage's table (back to its default)
@@ -137,8 +137,8 @@ class _Resolver:
         base = kind.base_config(table)
         config = from_table(cls, table, self.path, base, prefix=f"{name}.")
         if kind.output not in table:
-            config = dataclasses.replace(config, **{kind.output: default_output(
-                kind, name, self.workspace, config)})
+            config = dataclasses.replace(config, **{kind.output: kind.default_out(
+                self.workspace, name, config)})
         inputs = [(key, p) for key in kind.inputs for p in paths_of(getattr(config, key))]
         stage = Stage(name, kind, config, inputs, Path(getattr(config, kind.output)), upstream,
                       torchrun)

@@ -33,6 +33,7 @@ from paintlabel.io.atomic import atomic_output_dir
 from paintlabel.io.png import decode_png, encode_png
 from paintlabel.predict.config import PredictConfig
 from paintlabel.predict.segmenter import load_segmenter, segment_with_probabilities
+from paintlabel.text import count
 from schemas.labels import MASK_CLASSES
 
 
@@ -51,8 +52,7 @@ class PredictSummary:
         at = ", ".join(f"{name} {value:.3f}" for name, value in self.thresholds.items())
         source = ("chosen on validation" if self.thresholds_chosen else
                   "the default: the model has no chosen thresholds")
-        captures = f"{self.captures} capture" + ("" if self.captures == 1 else "s")
-        return (f"predicted {captures} ({self.grasps} with a grasp) to "
+        return (f"predicted {count(self.captures, 'capture')} ({self.grasps} with a grasp) to "
                 f"{self.out} in {self.seconds:.1f} s with {self.model} ({self.backend}) at "
                 f"thresholds {at} ({source})")
 

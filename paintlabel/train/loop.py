@@ -30,6 +30,7 @@ from tqdm import tqdm
 from paintlabel import __version__, workspace
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_path, atomic_write_bytes
+from paintlabel.text import count
 from paintlabel.train import distributed, recipe
 from paintlabel.train.config import TrainConfig, from_dict
 from paintlabel.train.data import Augment, GroupShuffle, LabelsDataset
@@ -40,11 +41,6 @@ from paintlabel.train.operating_point import THRESHOLDS_FILE, thresholds_documen
 from paintlabel.train.run_folder import RUN_FORMAT
 from paintlabel.train.unet import build_model
 from schemas.labels import split_shards
-
-
-def _count(number: int, word: str) -> str:
-    """``1 epoch``, ``2 epochs``."""
-    return f"{number} {word}" + ("" if number == 1 else "s")
 
 
 @dataclass
@@ -72,14 +68,14 @@ class TrainSummary:
                   f"{operating}")
         trained = self.epochs_run if self.epochs_trained is None else self.epochs_trained
         if trained == 0:  # --resume of a run whose last epoch was done: scored again only
-            return (f"{self.out} was already complete ({_count(self.epochs_run, 'epoch')}): "
+            return (f"{self.out} was already complete ({count(self.epochs_run, 'epoch')}): "
                     f"nothing left to train; {result}; scored and exported again in "
                     f"{self.seconds:.0f} s")
         if trained < self.epochs_run:
-            head = (f"trained {_count(trained, 'more epoch')} to {self.out} "
+            head = (f"trained {count(trained, 'more epoch')} to {self.out} "
                     f"({self.epochs_run} in all; ")
         else:
-            head = f"trained {_count(trained, 'epoch')} to {self.out} ("
+            head = f"trained {count(trained, 'epoch')} to {self.out} ("
         return (f"{head}{result}) in {self.seconds:.0f} s ({self.captures_per_second:.1f} "
                 "captures/s)")
 
