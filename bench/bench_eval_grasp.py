@@ -1,8 +1,9 @@
 """What a grasp attempt costs, and the evaluation tables' figures.
 
-``one``: one dropped cloth and one method's grasp in this process (one core), timed by phase::
+``one``: one dropped cloth and its methods' grasps in this process (one core), each grasp
+timed by phase (wall and simulated seconds)::
 
-    python bench/bench_eval_grasp.py one --method ours --pinch attached
+    python bench/bench_eval_grasp.py one --method ours,canny-depth --attempts 2 [--no-sleep]
 
 ``summary OUT...``: per eval-grasp output folder, the success per method and the wall time per
 attempt from its ``attempts.parquet`` (the drop shared by a cloth's methods counted once per
@@ -38,22 +39,56 @@ def one(args) -> None:
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     config = EvalGraspConfig(segmenter=args.segmenter, methods=args.method, pinch=args.pinch,
-                             vertices=args.vertices, task=args.task)
+                             vertices=args.vertices, task=args.task, sleep=args.sleep)
     started = time.perf_counter()
     runner = AttemptRunner(config)
     built = time.perf_counter() - started
-    for attempt in range(args.attempts):
+    for attempt in range(args.first, args.first + args.attempts):
+        phases = _PhaseClock()
         started = time.perf_counter()
-        [row] = runner.run(Unit(0, attempt))
+        rows = runner.run(Unit(0, attempt), phases)
         total = time.perf_counter() - started
-        if args.timers:  # MuJoCo's own timers over this attempt's drop and grasp
+        if args.timers:  # MuJoCo's own timers over this attempt's drop and grasps
             print(_timer_shares(runner.world.scene.data), flush=True)
-        print(f"attempt {attempt}: {total:.1f} s wall = drop and view {row['drop_wall_s']:.1f} s "
-              f"+ selection {row['select_wall_s']:.2f} s + execution {row['execute_wall_s']:.1f} s "
-              f"({row['simulated_s']:.1f} s simulated); {row['status']}, "
-              f"{'success' if row['success'] else row['cause']} (world built in {built:.1f} s)",
-              flush=True)
+        print(f"attempt {attempt}: {total:.1f} s wall, drop and view {rows[0]['drop_wall_s']:.1f} s "
+              f"(world built in {built:.1f} s)", flush=True)
+        for row in rows:
+            print(f"  {row['method']:27s} selection {row['select_wall_s']:.2f} s + execution "
+                  f"{row['execute_wall_s']:.1f} s ({row['simulated_s']:.1f} s simulated); "
+                  f"{row['status']}, {'success' if row['success'] else row['cause']}", flush=True)
+            if row["method"] in phases.by_method:
+                print("    " + phases.line(row["method"]), flush=True)
     runner.close()
+
+
+class _PhaseClock:
+    """A logger for AttemptRunner.run that only times each grasp's phases (wall and simulated
+    seconds), from execute_grasp's observer calls every 0.1 simulated seconds."""
+
+    def __init__(self):
+        self.by_method: dict[str, dict[str, list[float]]] = {}
+
+    def observer(self, method: str, world):
+        phases = self.by_method.setdefault(method, {})
+        last = [time.perf_counter(), 0.0]
+
+        def observe(phase: str, simulated_s: float) -> None:
+            now = time.perf_counter()
+            wall, simulated = phases.setdefault(phase, [0.0, 0.0]), simulated_s - last[1]
+            wall[0] += now - last[0]
+            wall[1] += simulated
+            last[:] = [now, simulated_s]
+        return observe
+
+    def seen(self, seen, maps) -> None:
+        pass
+
+    def outcome(self, method, grasp, row) -> None:
+        pass
+
+    def line(self, method: str) -> str:
+        return ", ".join(f"{phase} {wall:.1f} s for {simulated:.1f} s"
+                         for phase, (wall, simulated) in self.by_method[method].items())
 
 
 def _timer_shares(data) -> str:
@@ -150,6 +185,9 @@ def main() -> None:
     single.add_argument("--vertices", type=int, default=EvalGraspConfig().vertices,
                         help="default: eval-grasp's")
     single.add_argument("--attempts", type=int, default=1)
+    single.add_argument("--first", type=int, default=0, help="the first attempt's index")
+    single.add_argument("--no-sleep", dest="sleep", action="store_false",
+                        help="step the resting cloth too (eval-grasp --no-sleep)")
     single.add_argument("--timers", action="store_true",
                         help="also print where a simulation step's time went")
     single.set_defaults(run=one)

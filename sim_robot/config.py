@@ -9,6 +9,10 @@ from sim_robot.cloth import ClothConfig
 from sim_robot.paint import Paint
 
 
+# MuJoCo's default sleep tolerance (m/s, the fastest vertex): 0.03 mm a frame at 30 fps
+SLEEP_TOLERANCE_M_S = 1e-3
+
+
 @dataclass(frozen=True)
 class SceneConfig:
     cloth: ClothConfig = field(default_factory=ClothConfig)
@@ -29,6 +33,10 @@ class SceneConfig:
     solver: str = "Newton"  # or "CG"
     solver_iterations: int = 50
     solver_tolerance: float = 1e-6
+    # MuJoCo's sleeping islands: a cloth whose every vertex moves slower than this (m/s) for
+    # 10 steps stops being simulated until an awake body (the arm) touches it; it wakes as if
+    # it had been awake all along. None: never (paintlabel simulate: its cloth is always held).
+    sleep_tolerance_m_s: float | None = None
 
     def validate(self) -> list[str]:
         problems = self.cloth.validate()
@@ -37,6 +45,8 @@ class SceneConfig:
                             f"({self.workspace_m} m)")
         if self.solver not in ("Newton", "CG"):
             problems.append(f"solver {self.solver!r} is not one of Newton, CG")
+        if self.sleep_tolerance_m_s is not None and not self.sleep_tolerance_m_s > 0:
+            problems.append("sleep tolerance must be positive (or None: no sleeping)")
         if not 0.2 <= self.workspace_m <= 1.0:
             problems.append(f"workspace {self.workspace_m} m is outside 0.2..1.0 m")
         return problems

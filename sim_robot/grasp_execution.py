@@ -274,19 +274,24 @@ def _attach(driver: _Driver, outcome: GraspOutcome) -> None:
 
 def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
            gap: float) -> bool:
-    """Ramp the servo's pad-distance target down until the cloth pushes back on BOTH pads with
+    """Ramp the servo's pad-distance target down (fast through air, ``free_close_speed_m_s``,
+    until both pads touch cloth) until the cloth pushes back on BOTH pads with
     ``contact_force_n`` (or the pads meet), then hold that target (or ``hold_force_n``): the
     grip is a fraction of a newton, as a 30 g cloth needs, not the grip force limit slammed
     onto 0.2 g vertices that the soft contacts would then let through the pads."""
     scene, arm, data = driver.scene, driver.arm, driver.scene.data
     dt = scene.model.opt.timestep
-    target = gap
+    target, speed = gap, settings.free_close_speed_m_s or settings.close_speed_m_s
     while target > CLOSE_TARGET_M:
-        target -= settings.close_speed_m_s * dt
+        target -= speed * dt
         data.ctrl[arm.gripper_actuator] = target
         if not driver.step():
             return False
         _, force = pad_contacts(scene, arm)
+        if min(force) > 0.0 and speed != settings.close_speed_m_s:
+            # both pads on the cloth: from here on slowly, the servo target brought back to
+            # the pads' opening so the fast ramp's lead does not slam them together
+            speed, target = settings.close_speed_m_s, max(target, arm.gripper_opening(data))
         if (min(force) >= settings.contact_force_n
                 and arm.gripper_opening(data) <= settings.pinch_opening_m):
             break

@@ -74,7 +74,12 @@ class ExecutionSettings:
     slide_speed_m_s: float = 0.03
     lift_speed_m_s: float = 0.10
     lift_m: float = 0.30
-    close_speed_m_s: float = 0.02  # pad distance per second while closing
+    close_speed_m_s: float = 0.02  # pad distance per second while closing onto the cloth
+    # ... and before both pads touch it: a gripper closes fast through air and slows down on
+    # contact (the WSG-32 grasps at up to 0.42 m/s); the last millimetres onto the cloth are
+    # closed at close_speed_m_s as before. From the 4 cm opening onto one layer of cloth this
+    # is 0.4 s of closing instead of 1.8 s. None: close_speed_m_s all the way
+    free_close_speed_m_s: float | None = 0.1
     contact_force_n: float = 0.2  # cloth on each pad's inner face: stop closing there,
     pinch_opening_m: float = 0.008  # once the pads are this close (a ridge pushes back early)
     # then squeeze with this constant force (None: hold the servo target where it stopped);

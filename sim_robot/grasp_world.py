@@ -29,6 +29,16 @@ __all__ = ["DropResult", "GraspWorld"]
 # before it in the same process
 FULL_STATE = mujoco.mjtState.mjSTATE_INTEGRATION | mujoco.mjtState.mjSTATE_WARMSTART
 MAX_DROP_TRIES = 5  # an unstable drop is re-drawn from the next sub-seed, at most this often
+# The paper's robot looks at a cloth that has come to rest. The scripted drop ends 1.7 s after
+# the release, when some cloths still slide (0.2 m/s at the fastest vertex on seed [0, 0, 0]
+# at 25 x 25), so the drop goes on until the cloth is still: asleep (with sleeping on), or
+# every vertex within STILL_M of where it was STILL_WINDOW_S before. The second test is for
+# cloths that never sleep: some keep a vertex vibrating in place, a limit cycle of the contact
+# solver (seed [0, 0, 3]: 10-15 mm/s peaks, the vertex within 0.3 mm of its place), far below
+# what the camera resolves. At most MAX_SETTLE_S more simulated seconds.
+STILL_M = 0.5e-3
+STILL_WINDOW_S = 0.2
+MAX_SETTLE_S = 6.0
 
 
 @dataclass(frozen=True)
@@ -36,6 +46,8 @@ class DropResult:
     state: np.ndarray  # the full simulation state after the drop (GraspWorld.restore)
     tries: int  # drops simulated (more than 1: the earlier ones went unstable)
     problems: tuple[str, ...]  # why the earlier tries were discarded
+    settle_s: float = 0.0  # simulated seconds after the scripted drop until it was still
+    at_rest: bool = True  # still within MAX_SETTLE_S (see STILL_M)
 
     @property
     def stable(self) -> bool:
@@ -76,10 +88,37 @@ class GraspWorld:
             episode = EpisodePlanner(scene, rng).plan("drop")
             _, problem = run_episode(scene, episode, 1 << 30, 0, 0, 1)
             scene.set_light(1.0)
+            settle_s, at_rest = 0.0, False
             if problem is None:
-                return DropResult(self.snapshot(), attempt + 1, tuple(problems))
+                settle_s, at_rest, problem = self._settle()
+            if problem is None:
+                return DropResult(self.snapshot(), attempt + 1, tuple(problems), settle_s,
+                                  at_rest)
             problems.append(problem)
         return DropResult(self.snapshot(), MAX_DROP_TRIES, tuple(problems))
+
+    def _settle(self) -> tuple[float, bool, str | None]:
+        """Step until the cloth is still: (simulated seconds, still, instability)."""
+        scene = self.scene
+        window = max(int(round(STILL_WINDOW_S / scene.model.opt.timestep)), 1)
+        limit = int(round(MAX_SETTLE_S / scene.model.opt.timestep))
+        before, steps = scene.positions(), 0
+        while steps < limit and not self.asleep():
+            scene.step()
+            steps += 1
+            if steps % window == 0:
+                if (problem := scene.instability()) is not None:
+                    return steps * scene.model.opt.timestep, False, problem
+                now = scene.positions()
+                if np.abs(now - before).max() < STILL_M:
+                    break
+                before = now
+        return steps * scene.model.opt.timestep, steps < limit, scene.instability()
+
+    def asleep(self) -> bool:
+        """MuJoCo has put the cloth to sleep (SceneConfig.sleep_tolerance_m_s)."""
+        data = self.scene.data
+        return not data.body_awake[self.scene.model.flex_vertbodyid[0]]
 
     def snapshot(self) -> np.ndarray:
         model, data = self.scene.model, self.scene.data
@@ -89,6 +128,10 @@ class GraspWorld:
 
     def restore(self, state: np.ndarray) -> None:
         model, data = self.scene.model, self.scene.data
+        # reset first: the sleep state is not part of MuJoCo's state vector, so every restore
+        # starts from an awake cloth (which falls asleep again after 10 still steps), not from
+        # whatever the previous grasp left
+        mujoco.mj_resetData(model, data)
         mujoco.mj_setState(model, data, state, FULL_STATE)
         mujoco.mj_forward(model, data)
         self.scene.accept_state()

@@ -61,7 +61,7 @@ def scene_xml(config: SceneConfig, texture_dir: Path) -> str:
   <compiler autolimits="true"/>
   <option timestep="{config.timestep_s:.9g}" solver="{config.solver}"
           iterations="{config.solver_iterations}" tolerance="{config.solver_tolerance:.6g}"
-          integrator="discrete"/>
+          integrator="discrete"{_sleep_xml(config)}
   <visual>
     <global offwidth="{COLOR_SIZE[0]}" offheight="{COLOR_SIZE[1]}"/>
     <quality shadowsize="0"/>
@@ -87,6 +87,16 @@ def scene_xml(config: SceneConfig, texture_dir: Path) -> str:
     {config.extra_worldbody_xml}
   </worldbody>
 </mujoco>"""
+
+
+def _sleep_xml(config: SceneConfig) -> str:
+    """The rest of the option element: sleeping enabled where the config asks for it (it must
+    be in the model before any MjData is made: IK's and the clearance check's scratch data
+    too, which otherwise take the arm for asleep)."""
+    if config.sleep_tolerance_m_s is None:
+        return "/>"
+    return (f' sleep_tolerance="{config.sleep_tolerance_m_s:.6g}">'
+            '<flag sleep="enable"/></option>')
 
 
 class ClothScene:

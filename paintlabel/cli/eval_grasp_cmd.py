@@ -57,6 +57,9 @@ def eval_grasp_command(
                            "the baselines on the authors' input, depth registered into the "
                            "720p color camera and cropped) or 'recordings' (paintlabel "
                            "simulate's rig, 0.7 m; every method on the depth camera's pixels)."),
+    sleep: bool = typer.Option(_DEFAULT.sleep, "--sleep/--no-sleep",
+                               help="Let MuJoCo stop simulating the dropped cloth while it is "
+                                    "at rest, until the arm touches it (faster, same physics)."),
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:
     """Run the paper's grasp experiments on a simulated Sawyer: drop the unpainted cloth, let

@@ -93,6 +93,10 @@ class EvalGraspConfig:
     # pixels: the evaluation before issue 24, every figure under docs/eval/). Ours and the
     # ablations see the depth camera's pixels either way (the segmenter's input)
     rig: Literal["authors", "recordings"] = "authors"
+    # MuJoCo's sleeping islands (sim_robot.config.SLEEP_TOLERANCE_M_S): a dropped cloth at rest
+    # is not simulated until the arm touches it. False: the cloth is stepped all along (the
+    # evaluation before issue 24's profile; the same physics up to what a still cloth does)
+    sleep: bool = True
     progress: bool = True
 
     @property
@@ -165,8 +169,11 @@ class EvalGraspConfig:
                             young=self.cloth_young)
         from paintlabel.eval_grasp.authors_view import RIGS
 
+        from sim_robot.config import SLEEP_TOLERANCE_M_S
+
         return SceneConfig(cloth=cloth, paint=None, cloth_rgb=parse_color(self.cloth_color),
-                           rig=RIGS[self.rig]())
+                           rig=RIGS[self.rig](),
+                           sleep_tolerance_m_s=SLEEP_TOLERANCE_M_S if self.sleep else None)
 
     @property
     def authors_view(self) -> bool:

@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_robot.config import SceneConfig
+from sim_robot.config import SLEEP_TOLERANCE_M_S, SceneConfig
 from sim_robot.grasp_execution import ATTACHED, SlideGrasp, edge_pinch, execute_grasp
 from sim_robot.robot import Sawyer, cloth_world_with_sawyer
 from sim_robot.scene import ClothScene
@@ -93,3 +93,26 @@ def test_an_unreachable_grasp_is_reported_not_driven_into(world):
     assert not outcome.reached and outcome.status == "unreachable"
     assert outcome.unreachable == "above the pre-slide pose"
     np.testing.assert_array_equal(arm.arm_q(scene.data), before)
+
+
+def test_a_sleeping_cloth_is_woken_by_the_fingers_and_lifted():
+    # eval-grasp lets MuJoCo put the resting cloth to sleep (SceneConfig.sleep_tolerance_m_s):
+    # the pads must still wake it, as if it had been awake all along
+    config = SceneConfig(paint=None, sleep_tolerance_m_s=SLEEP_TOLERANCE_M_S)
+    model = cloth_world_with_sawyer(config)
+    scene, arm = ClothScene(config, model), Sawyer(model)
+    scene.place_flat(np.zeros(2), 0.0)
+    first_vertex_body = model.flex_vertbodyid[0]
+    for _ in range(100):  # asleep on the table after 40 steps
+        scene.step()
+    assert not scene.data.body_awake[first_vertex_body]
+    half = scene.config.cloth.side_m / 2
+    outcome = execute_grasp(scene, arm, SlideGrasp.toward([half, 0.03, 0.002], [-1.0, 0.0]),
+                            FAST)
+    # the pads closed on it and carried it up 30 cm: the cloth was woken. Not "lifted" as
+    # such: how this flat cloth leaves the table in the lift is chaotic (a 0.01 mm difference
+    # at the wake, the sleeping cloth's frozen micro-settling, grew to 40 cm and a cloth
+    # bunched at the fingers instead of hanging: bench notes in docs/grasp_evaluation.md)
+    assert outcome.held and outcome.status in ("lifted", "tangled")
+    assert scene.data.body_awake[first_vertex_body]
+    assert scene.positions()[:, 2].max() > 0.25

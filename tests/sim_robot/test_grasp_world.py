@@ -1,11 +1,13 @@
 """The world of a grasp attempt: a seeded drop, the arm out of the camera's view, the ground
 truth without the robot, and where on the flat cloth a world point lies."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from sim_robot.cloth import ClothConfig
-from sim_robot.config import SceneConfig
+from sim_robot.config import SLEEP_TOLERANCE_M_S, SceneConfig
 from sim_robot.grasp_world import GraspWorld, _closest_on_triangles
 from sim_robot.render import SceneRenderer
 from sim_robot.scene import ClothScene
@@ -77,3 +79,33 @@ def test_closest_points_on_a_triangle_inside_on_a_side_and_at_a_corner():
         closest, weights = _closest_on_triangles(triangle, np.array(point))
         assert np.allclose(closest[0], expected)
         assert np.allclose(weights[0] @ triangle[0], expected)
+
+
+def test_a_dropped_cloth_is_left_at_rest_and_restored_the_same_whatever_came_before():
+    config = replace(CONFIG, sleep_tolerance_m_s=SLEEP_TOLERANCE_M_S)
+    world = GraspWorld(config)
+    try:
+        # the drop goes on after the script until the cloth is still (asleep, or within
+        # 0.5 mm of where it was 0.2 s before: seeds [1, 0, 0] and [1, 0, 1] of this 7 x 7
+        # cloth keep a vertex vibrating at 1-3 cm/s and never sleep; [1, 0, 2] sleeps after
+        # 2.6 s)
+        drop = world.drop([1, 0, 2])
+        assert drop.stable and drop.at_rest and drop.settle_s > 0 and world.asleep()
+
+        def steps_after_restore() -> np.ndarray:
+            world.restore(drop.state)
+            assert not world.asleep()  # the sleep state is not in the state vector: reset
+            for _ in range(100):
+                world.scene.step()
+            return world.snapshot()
+
+        first = steps_after_restore()
+        assert world.asleep()  # still, so MuJoCo put it to sleep
+        # something else happens in between (a kick wakes and moves the cloth) ...
+        world.scene.data.qvel[:3] = 0.5
+        for _ in range(50):
+            world.scene.step()
+        # ... and a restore still gives the same state, bit for bit
+        assert np.array_equal(steps_after_restore(), first)
+    finally:
+        world.close()
