@@ -50,8 +50,8 @@ def one(args) -> None:
         total = time.perf_counter() - started
         if args.timers:  # MuJoCo's own timers over this attempt's drop and grasps
             print(_timer_shares(runner.world.scene.data), flush=True)
-        print(f"attempt {attempt}: {total:.1f} s wall, drop and view {rows[0]['drop_wall_s']:.1f} s "
-              f"(world built in {built:.1f} s)", flush=True)
+        print(f"attempt {attempt}: {total:.1f} s wall, drop and view "
+              f"{rows[0]['drop_wall_s']:.1f} s (world built in {built:.1f} s)", flush=True)
         for row in rows:
             print(f"  {row['method']:27s} selection {row['select_wall_s']:.2f} s + execution "
                   f"{row['execute_wall_s']:.1f} s ({row['simulated_s']:.1f} s simulated); "

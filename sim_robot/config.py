@@ -8,7 +8,6 @@ from sim_robot.camera import KinectRig
 from sim_robot.cloth import ClothConfig
 from sim_robot.paint import Paint
 
-
 # MuJoCo's default sleep tolerance (m/s, the fastest vertex): 0.03 mm a frame at 30 fps
 SLEEP_TOLERANCE_M_S = 1e-3
 

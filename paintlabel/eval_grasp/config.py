@@ -161,16 +161,13 @@ class EvalGraspConfig:
         return self.execution.settings(self.pinch)
 
     def scene_config(self):
+        from paintlabel.eval_grasp.authors_view import RIGS
         from paintlabel.simulate.config import parse_color
         from sim_robot.cloth import ClothConfig
-        from sim_robot.config import SceneConfig
+        from sim_robot.config import SLEEP_TOLERANCE_M_S, SceneConfig
 
         cloth = ClothConfig(side_m=self.cloth_size_m, vertices=self.vertices,
                             young=self.cloth_young)
-        from paintlabel.eval_grasp.authors_view import RIGS
-
-        from sim_robot.config import SLEEP_TOLERANCE_M_S
-
         return SceneConfig(cloth=cloth, paint=None, cloth_rgb=parse_color(self.cloth_color),
                            rig=RIGS[self.rig](),
                            sleep_tolerance_m_s=SLEEP_TOLERANCE_M_S if self.sleep else None)
