@@ -70,13 +70,16 @@ def one_drop(job: tuple[int, int]) -> dict:
     drop = world.drop(drop_seed)
     row = {"vertices": vertices, "seed": seed, "drop_wall_s": round(time.perf_counter()
                                                                     - started, 2),
-           "stable": drop.stable, "tries": drop.tries, "problems": list(drop.problems)}
+           "stable": drop.stable, "tries": drop.tries, "problems": list(drop.problems),
+           # simulated seconds after the script until still (GraspWorld.drop, issue 24)
+           "settle_s": round(drop.settle_s, 3), "at_rest": drop.at_rest}
     if not drop.stable:
         return row
     started = time.perf_counter()
     world.restore(drop.state)
     row.update(look(world.scene.positions(), world.elements, world.config.cloth.side_m))
-    # how still the cloth lies when it is seen (the drop's 1.7 s after release)
+    # how still the cloth lies when it is seen (the rows before issue 24's settle: 1.7 s
+    # after the release)
     row["vertex_speed_max_m_s"] = round(float(np.abs(world.scene.velocities()).max()), 4)
     seen = see(world, [*drop_seed, 1], authors_view=config.authors_view)
     unit = Unit(0, seed)
