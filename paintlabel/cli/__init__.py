@@ -39,7 +39,10 @@ def _root(
 
 def _register() -> None:
     """One command per stage of the registry (paintlabel/stages.py), then the commands that
-    act on stages' outputs rather than being one (export, run, view)."""
+    act on stages' outputs rather than being one (export, run, view), and those that move
+    datasets between layouts (import, export-dataset)."""
+    from paintlabel.cli.export_dataset_cmd import export_dataset_command
+    from paintlabel.cli.import_cmd import import_app
     from paintlabel.cli.run_cmd import run_command
     from paintlabel.cli.train_cmd import export_command
     from paintlabel.cli.view_cmd import view_command
@@ -50,6 +53,8 @@ def _register() -> None:
     app.command("export")(export_command)
     app.command("run")(run_command)
     app.command("view")(view_command)
+    app.add_typer(import_app, name="import")
+    app.command("export-dataset")(export_dataset_command)
 
 
 _register()

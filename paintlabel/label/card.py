@@ -30,9 +30,9 @@ def write_info(directory: Path, info: dict) -> None:
     (meta / "info.json").write_text(json.dumps(info, indent=2, sort_keys=True) + "\n")
 
 
-def write_card(directory: Path, name: str, info: dict, out: Path) -> None:
-    """``out``: the dataset folder as ``paintlabel label`` was given it (relative to where
-    it ran, or absolute), which the loading snippet names: a path that exists from there."""
+def front_matter(info: dict) -> list[str]:
+    """The card's YAML front matter: what Hugging Face reads (the three splits' files, the
+    features, the sizes). Shared by every writer of a labels/1 card."""
     splits = info["splits"]
     lines = ["---", "configs:", "- config_name: default", "  data_files:"]
     for split in SPLITS:
@@ -41,10 +41,32 @@ def write_card(directory: Path, name: str, info: dict, out: Path) -> None:
     for split in SPLITS:
         lines += [f"  - name: {split}", f"    num_bytes: {splits[split]['bytes']}",
                   f"    num_examples: {splits[split]['rows']}"]
-    lines += ["task_categories:", "- image-segmentation", "tags:", "- robotics", "- cloth",
-              "- depth", "- paintlabel", "---", ""]
-    rule = info["split_rule"]
+    return lines + ["task_categories:", "- image-segmentation", "tags:", "- robotics",
+                    "- cloth", "- depth", "- paintlabel", "---", ""]
+
+
+def split_table(info: dict) -> list[str]:
+    """Rows and positive-pixel percentages per split, then over all splits."""
+    splits = info["splits"]
     fractions = info["positive_fraction"]
+    lines = ["| split | captures | " + " | ".join(f"{c} px" for c in MASK_CLASSES) + " |",
+             "|---|---|" + "---|" * len(MASK_CLASSES)]
+    for split in SPLITS:
+        stats = splits[split]
+        lines.append(f"| {split} | {stats['rows']} | " + " | ".join(
+            f"{100 * stats['positive_fraction'][c]:.2f} %" for c in MASK_CLASSES) + " |")
+    return lines + [
+        "",
+        "Positive pixels over all splits: " + ", ".join(
+            f"{c} {100 * fractions[c]:.2f} %" for c in MASK_CLASSES) + ".",
+    ]
+
+
+def write_card(directory: Path, name: str, info: dict, out: Path) -> None:
+    """``out``: the dataset folder as ``paintlabel label`` was given it (relative to where
+    it ran, or absolute), which the loading snippet names: a path that exists from there."""
+    rule = info["split_rule"]
+    lines = front_matter(info)
     lines += [
         f"# {name}",
         "",
@@ -69,17 +91,7 @@ def write_card(directory: Path, name: str, info: dict, out: Path) -> None:
         "where the color camera saw no such point |",
         "| `mask` | 8-bit RGB PNG: channel 0 corner, 1 outer edge, 2 inner edge; 255 = on |",
         "",
-        "| split | captures | " + " | ".join(f"{c} px" for c in MASK_CLASSES) + " |",
-        "|---|---|" + "---|" * len(MASK_CLASSES),
-    ]
-    for split in SPLITS:
-        stats = splits[split]
-        lines.append(f"| {split} | {stats['rows']} | " + " | ".join(
-            f"{100 * stats['positive_fraction'][c]:.2f} %" for c in MASK_CLASSES) + " |")
-    lines += [
-        "",
-        "Positive pixels over all splits: " + ", ".join(
-            f"{c} {100 * fractions[c]:.2f} %" for c in MASK_CLASSES) + ".",
+        *split_table(info),
         "",
         "## How it was split",
         "",

@@ -15,6 +15,7 @@ def is_labels(path: Path) -> bool:
 
 def write_labels(path: Path, selection: Selection, out: Path, progress: bool) -> list[Path]:
     from paintlabel.calibration import parse_calibration
+    from paintlabel.errors import PaintlabelError
     from paintlabel.io.png import decode_png
     from paintlabel.label.capture import LabeledCapture
     from paintlabel.label.engine import GUARD
@@ -27,6 +28,9 @@ def write_labels(path: Path, selection: Selection, out: Path, progress: bool) ->
     recordings = metadata.get("recordings") or {}
     cameras = {}
     for name, facts in recordings.items():
+        if not facts.get("calibration"):  # absent: unknown (a dataset imported from elsewhere)
+            raise PaintlabelError(f"recording {name!r} has no calibration: the labels view "
+                                  "draws each capture in 3-D and needs one", path)
         calibration = parse_calibration(facts["calibration"], facts["depth_mode"],
                                         facts.get("color_mode"), path)
         cameras[name] = (calibration.depth.intrinsics, 0, facts.get("camera_pose"))

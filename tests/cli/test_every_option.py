@@ -18,6 +18,7 @@ import typer
 
 from paintlabel.cli import app
 from paintlabel.config import flag_of
+from paintlabel.label.authors import ExportDatasetConfig, export_dataset
 from tests.helpers import run_cli
 
 pytestmark = pytest.mark.slow
@@ -83,8 +84,11 @@ def workspace(tiny_dataset, tiny_run, tmp_path_factory):
     pipeline = tmp_path_factory.mktemp("pipe") / "tiny.toml"
     pipeline.write_text(f'workspace = "{pipeline.parent / "ws"}"\n[simulate]\nseconds = 0.4\n'
                         'fps = 5\n')
+    authors = tmp_path_factory.mktemp("authors") / "tiny"
+    export_dataset(ExportDatasetConfig(dataset=tiny_dataset, out=authors))
     return {"recording": root / "recordings" / "tiny.mkv", "frames": root / "frames" / "tiny",
-            "labels": tiny_dataset, "run": tiny_run[0], "pipeline": pipeline}
+            "labels": tiny_dataset, "run": tiny_run[0], "pipeline": pipeline,
+            "authors": authors}
 
 
 def base(command: str, ws: dict, tmp: Path) -> list:
@@ -104,6 +108,8 @@ def base(command: str, ws: dict, tmp: Path) -> list:
         "eval-grasp": ["--segmenter", "oracle", "--methods", "canny-depth", "--trials", "1",
                        "--attempts", "1", "--vertices", "5", "--out", out],
         "export": [ws["run"]],
+        "import authors": [ws["authors"], "--out", out],
+        "export-dataset": [ws["labels"], "--out", out],
         "run": [ws["pipeline"], "--dry-run"],
         "view": [ws["frames"], "--save", out.with_suffix(".rrd")],
     }[command]
@@ -120,9 +126,19 @@ def with_option(args: list, option: list[str]) -> list:
     return [*args, *option]
 
 
-def cases():
+def commands():
+    """Every command by the words that run it: a group's (``import``) as ``import authors``."""
     group = typer.main.get_command(app)
     for name, command in group.commands.items():
+        if isinstance(command, typer.core.TyperGroup):
+            for sub, subcommand in command.commands.items():
+                yield f"{name} {sub}", subcommand
+        else:
+            yield name, command
+
+
+def cases():
+    for name, command in commands():
         config = _config_of(name)
         fields = _bounds(config) if config is not None else {}
         yield pytest.param(name, None, id=f"{name}")
@@ -150,7 +166,8 @@ def test_no_option_at_its_smallest_value_gives_a_traceback(command, option, work
         option = ["--config", str(settings)]
     if option is not None:
         args = with_option(args, option)
-    result = run_cli(command, *args, cwd=tmp_path, env={"DISPLAY": "", "WAYLAND_DISPLAY": ""})
+    result = run_cli(*command.split(), *args, cwd=tmp_path,
+                     env={"DISPLAY": "", "WAYLAND_DISPLAY": ""})
     assert "Traceback" not in result.stderr, result.stderr[-3000:]
     assert result.returncode in (0, 2), (result.returncode, result.stderr[-2000:])
     if result.returncode == 2:
