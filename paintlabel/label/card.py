@@ -123,3 +123,11 @@ def write_card(directory: Path, name: str, info: dict, out: Path) -> None:
         "",
     ]
     (directory / "README.md").write_text("\n".join(lines))
+
+
+def splits_info(stats, shards: dict[str, list]) -> dict:
+    """meta/info.json's ``splits``: each split's counts, its shard files and their bytes."""
+    return {split: {**stats.splits[split].describe(),
+                    "shards": [path.name for path in shards[split]],
+                    "bytes": sum(path.stat().st_size for path in shards[split])}
+            for split in SPLITS}

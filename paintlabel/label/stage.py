@@ -11,7 +11,7 @@ from tqdm import tqdm
 from paintlabel import __version__, workspace
 from paintlabel.errors import PaintlabelError
 from paintlabel.io.atomic import atomic_output_dir, check_output_dir
-from paintlabel.label.card import write_card, write_info
+from paintlabel.label.card import splits_info, write_card, write_info
 from paintlabel.label.config import LabelConfig
 from paintlabel.label.engine import label_locally
 from paintlabel.label.paint_file import PaintThresholds, load_paint
@@ -123,6 +123,7 @@ def _recording_facts(source: FrameSource) -> dict:
     return facts
 
 
+
 def _info(config: LabelConfig, sources: list[FrameSource], thresholds: PaintThresholds,
           stats: LabelStats, shards: dict[str, list[Path]], hashes: dict) -> dict:
     paint = thresholds.to_dict()
@@ -132,10 +133,7 @@ def _info(config: LabelConfig, sources: list[FrameSource], thresholds: PaintThre
         "paintlabel_version": __version__,
         "paint": {"source": thresholds.source, "thresholds": paint, "toml": text},
         "split_rule": config.split.describe(),
-        "splits": {split: {**stats.splits[split].describe(),
-                           "shards": [path.name for path in shards[split]],
-                           "bytes": sum(path.stat().st_size for path in shards[split])}
-                   for split in SPLITS},
+        "splits": splits_info(stats, shards),
         "positive_fraction": stats.positive_fraction(),
         "captures_read": stats.seen,
         "skipped": dict(sorted(stats.skipped.items())),

@@ -16,7 +16,7 @@ from paintlabel.label.authors.card import write_authors_card
 from paintlabel.label.authors.config import ImportAuthorsConfig
 from paintlabel.label.authors.layout import LABEL_COLORS, CaptureFiles, folder_splits, scan
 from paintlabel.label.capture import LabeledCapture, labels_row
-from paintlabel.label.card import write_info
+from paintlabel.label.card import splits_info, write_info
 from paintlabel.label.stats import LabelStats
 from schemas.labels import LABELS_V1, SPLITS
 from schemas.parquet import ShardWriter
@@ -116,10 +116,7 @@ def _info(folder: Path, recording: str, rule: dict, stats: LabelStats,
         "paintlabel_version": __version__,
         "paint": {"source": PAINT_SOURCE, "thresholds": None, "toml": None},
         "split_rule": rule,
-        "splits": {split: {**stats.splits[split].describe(),
-                           "shards": [path.name for path in shards[split]],
-                           "bytes": sum(path.stat().st_size for path in shards[split])}
-                   for split in SPLITS},
+        "splits": splits_info(stats, shards),
         "positive_fraction": stats.positive_fraction(),
         "captures_read": stats.seen,
         "skipped": {},
