@@ -116,3 +116,23 @@ def test_a_sleeping_cloth_is_woken_by_the_fingers_and_lifted():
     assert outcome.held and outcome.status in ("lifted", "tangled")
     assert scene.data.body_awake[first_vertex_body]
     assert scene.positions()[:, 2].max() > 0.25
+
+
+def test_the_gripper_closes_fast_through_air_and_slowly_onto_the_cloth(world):
+    # 10 cm/s until both pads touch cloth, 2 cm/s from there (ExecutionSettings
+    # .free_close_speed_m_s): from the 4 cm opening onto one layer the close is some 1.4 s
+    # shorter than at 2 cm/s all the way, and ends pinched the same
+    scene, arm = world
+    half = scene.config.cloth.side_m / 2
+    durations, pinched = {}, {}
+    for name, speed in (("two-speed", FAST.free_close_speed_m_s), ("slow", None)):
+        scene.place_flat(np.zeros(2), 0.0)
+        times = []
+        outcome = execute_grasp(
+            scene, arm, SlideGrasp.toward([half, 0.03, 0.002], [-1.0, 0.0]),
+            replace(FAST, free_close_speed_m_s=speed, lift_m=0.05, hold_s=0.0,
+                    observe_every_s=0.02),
+            lambda phase, t: times.append(t) if phase == "close" else None)
+        durations[name], pinched[name] = max(times) - min(times), outcome.pinched
+    assert pinched == {"two-speed": True, "slow": True}
+    assert durations["slow"] - durations["two-speed"] > 1.0
