@@ -132,7 +132,7 @@ def test_the_gripper_closes_fast_through_air_and_slowly_onto_the_cloth(world):
             scene, arm, SlideGrasp.toward([half, 0.03, 0.002], [-1.0, 0.0]),
             replace(FAST, free_close_speed_m_s=speed, lift_m=0.05, hold_s=0.0,
                     observe_every_s=0.02),
-            lambda phase, t: times.append(t) if phase == "close" else None)
+            lambda phase, t, times=times: times.append(t) if phase == "close" else None)
         durations[name], pinched[name] = max(times) - min(times), outcome.pinched
     assert pinched == {"two-speed": True, "slow": True}
     assert durations["slow"] - durations["two-speed"] > 1.0
