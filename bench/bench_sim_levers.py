@@ -29,22 +29,24 @@ def drop(variant: str, seed: list[int], vertices: int) -> None:
     import mujoco
     import numpy as np
 
-    import sim_robot.scene as scene_module
+    import sim_robot.robot as robot_module
     from paintlabel.eval_grasp.config import EvalGraspConfig
     from sim_robot.grasp_world import GraspWorld
 
     config = EvalGraspConfig(segmenter="oracle", vertices=vertices, sleep=variant != "no-sleep")
     scene_config = config.scene_config()
-    original_xml = scene_module.scene_xml
+    original_xml = robot_module.scene_xml  # what the world with the arm is built from
     if variant == "plane":  # the same top face at z = 0, as a plane
         def plane_xml(*args, **kwargs):
             return original_xml(*args, **kwargs).replace(
                 'type="box"', 'type="plane"', 1).replace('pos="0 0 -0.05"', 'pos="0 0 0"', 1)
-        scene_module.scene_xml = plane_xml
+        robot_module.scene_xml = plane_xml
     try:
         world = GraspWorld(scene_config)
     finally:
-        scene_module.scene_xml = original_xml
+        robot_module.scene_xml = original_xml
+    if variant == "plane":
+        assert world.scene.model.geom("table").type == 0  # mjGEOM_PLANE
     model, data = world.scene.model, world.scene.data
     if variant == "elliptic":
         model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
