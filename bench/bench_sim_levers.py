@@ -71,7 +71,7 @@ def drop(variant: str, seed: list[int], vertices: int) -> None:
     wall = time.perf_counter() - started
     heights = world.scene.positions()[:, 2] * 1000
     print(f"{variant}: drop {wall:.1f} s wall for {len(steps)} steps (settled {result.settle_s:.2f}"
-          f" s after the script, still: {result.at_rest}, asleep: {world.asleep()}); heights "
+          f" s after the script, still: {result.at_rest}, asleep: {world.scene.asleep()}); heights "
           f"median {np.median(heights):.1f} mm, 90th percentile {np.percentile(heights, 90):.1f}"
           " mm", flush=True)
     table = np.array(steps)

@@ -281,17 +281,17 @@ def _close(driver: _Driver, outcome: GraspOutcome, settings: ExecutionSettings,
     onto 0.2 g vertices that the soft contacts would then let through the pads."""
     scene, arm, data = driver.scene, driver.arm, driver.scene.data
     dt = scene.model.opt.timestep
-    target, speed = gap, settings.free_close_speed_m_s or settings.close_speed_m_s
+    target, fast = gap, settings.free_close_speed_m_s is not None
     while target > CLOSE_TARGET_M:
-        target -= speed * dt
+        target -= (settings.free_close_speed_m_s if fast else settings.close_speed_m_s) * dt
         data.ctrl[arm.gripper_actuator] = target
         if not driver.step():
             return False
         _, force = pad_contacts(scene, arm)
-        if min(force) > 0.0 and speed != settings.close_speed_m_s:
+        if fast and min(force) > 0.0:
             # both pads on the cloth: from here on slowly, the servo target brought back to
             # the pads' opening so the fast ramp's lead does not slam them together
-            speed, target = settings.close_speed_m_s, max(target, arm.gripper_opening(data))
+            fast, target = False, max(target, arm.gripper_opening(data))
         if (min(force) >= settings.contact_force_n
                 and arm.gripper_opening(data) <= settings.pinch_opening_m):
             break

@@ -102,23 +102,18 @@ class GraspWorld:
         scene = self.scene
         window = max(int(round(STILL_WINDOW_S / scene.model.opt.timestep)), 1)
         limit = int(round(MAX_SETTLE_S / scene.model.opt.timestep))
-        before, steps = scene.positions(), 0
-        while steps < limit and not self.asleep():
+        before, steps, still = scene.positions(), 0, scene.asleep()
+        while steps < limit and not still:
             scene.step()
             steps += 1
-            if steps % window == 0:
+            still = scene.asleep()
+            if steps % window == 0 and not still:
                 if (problem := scene.instability()) is not None:
                     return steps * scene.model.opt.timestep, False, problem
                 now = scene.positions()
-                if np.abs(now - before).max() < STILL_M:
-                    break
+                still = bool(np.abs(now - before).max() < STILL_M)
                 before = now
-        return steps * scene.model.opt.timestep, steps < limit, scene.instability()
-
-    def asleep(self) -> bool:
-        """MuJoCo has put the cloth to sleep (SceneConfig.sleep_tolerance_m_s)."""
-        data = self.scene.data
-        return not data.body_awake[self.scene.model.flex_vertbodyid[0]]
+        return steps * scene.model.opt.timestep, still, scene.instability()
 
     def snapshot(self) -> np.ndarray:
         model, data = self.scene.model, self.scene.data

@@ -163,6 +163,11 @@ class ClothScene:
     def step(self) -> None:
         mujoco.mj_step(self.model, self.data)
 
+    def asleep(self) -> bool:
+        """MuJoCo has put the cloth to sleep (``SceneConfig.sleep_tolerance_m_s``): the flex
+        sleeps and wakes as a whole, so its first vertex's body tells."""
+        return not self.data.body_awake[self.model.flex_vertbodyid[0]]
+
     def get_state(self) -> np.ndarray:
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         state = np.empty(mujoco.mj_stateSize(self.model, spec))

@@ -102,10 +102,9 @@ def test_a_sleeping_cloth_is_woken_by_the_fingers_and_lifted():
     model = cloth_world_with_sawyer(config)
     scene, arm = ClothScene(config, model), Sawyer(model)
     scene.place_flat(np.zeros(2), 0.0)
-    first_vertex_body = model.flex_vertbodyid[0]
     for _ in range(100):  # asleep on the table after 40 steps
         scene.step()
-    assert not scene.data.body_awake[first_vertex_body]
+    assert scene.asleep()
     half = scene.config.cloth.side_m / 2
     outcome = execute_grasp(scene, arm, SlideGrasp.toward([half, 0.03, 0.002], [-1.0, 0.0]),
                             FAST)
@@ -114,7 +113,7 @@ def test_a_sleeping_cloth_is_woken_by_the_fingers_and_lifted():
     # at the wake, the sleeping cloth's frozen micro-settling, grew to 40 cm and a cloth
     # bunched at the fingers instead of hanging: bench notes in docs/grasp_evaluation.md)
     assert outcome.held and outcome.status in ("lifted", "tangled")
-    assert scene.data.body_awake[first_vertex_body]
+    assert not scene.asleep()
     assert scene.positions()[:, 2].max() > 0.25
 
 

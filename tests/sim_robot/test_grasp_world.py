@@ -95,18 +95,18 @@ def test_a_dropped_cloth_is_left_still_and_restored_the_same_whatever_came_befor
         world.scene.place_flat(np.zeros(2), 0.0, perturb=False)
         for _ in range(100):
             world.scene.step()
-        assert world.asleep()
+        assert world.scene.asleep()
         resting = world.snapshot()
 
         def steps_after_restore() -> np.ndarray:
             world.restore(resting)
-            assert not world.asleep()  # the sleep state is not in the state vector: reset
+            assert not world.scene.asleep()  # the sleep state is not in the state vector: reset
             for _ in range(100):
                 world.scene.step()
             return world.snapshot()
 
         first = steps_after_restore()
-        assert world.asleep()  # still, so asleep again
+        assert world.scene.asleep()  # still, so asleep again
         # something else happens in between (a kick wakes and moves the cloth) ...
         world.scene.data.qvel[:3] = 0.5
         for _ in range(50):
