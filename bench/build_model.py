@@ -1,11 +1,12 @@
 """Rebuild the model shipped in ``paintlabel/models/`` from nothing (issue 11).
 
     python bench/build_model.py [--work datasets/shipped] [--name sim-cloth-cpu]
-                                [--epochs 24] [--install]
+                                [--epochs 24] [--install] [--vertices 25 --fps 15 ...]
 
 1. simulates the training recordings (``paintlabel simulate --keep on_table``, seeds
-   TRAIN_SEEDS, 60 s each at 5 fps: the cloth lying on the table after drops, as the robot
-   sees it) and one held-out recording (seed HELDOUT_SEED, never trained or tuned on);
+   ``--train-seeds``, ``--train-seconds`` each at ``--fps``, on a cloth of ``--vertices``
+   per side: the cloth lying on the table after drops, as the robot sees it) and one
+   held-out recording (seed ``--heldout-seed``, never trained or tuned on);
 2. extracts and labels them (the recordings' own paint file, the default 4:1:1 split);
 3. trains the ``cpu`` preset (``paintlabel train --preset cpu --epochs N``);
 4. scores the run on every held-out capture at the thresholds it chose on validation, with
@@ -39,14 +40,22 @@ from common import (  # noqa: E402
     simulate_into,
 )
 
-TRAIN_SEEDS = range(200, 208)
+# issue 25: the training set on the grasp benchmark's converged cloth (25 x 25, issue 24);
+# 15 fps because the physics, not the rendering, is what a capture costs at 25 x 25 (6.6 s of
+# a core per kept capture at 5 fps): three times the captures of the same simulated drops
+# (the sim-cloth-cpu model of issue 11 was seeds 200-207, 60 s at 5 fps, 13 x 13; held out
+# seed 900, 40 s)
+TRAIN_SEEDS = tuple(range(200, 209))
 HELDOUT_SEED = 900
-TRAIN_SECONDS, HELDOUT_SECONDS = 60.0, 40.0
+TRAIN_SECONDS, HELDOUT_SECONDS = 20.0, 20.0
+FPS, VERTICES = 15, 25
 
 
-def dataset(workspace: Path, seeds, seconds: float) -> tuple[Path, list[Path]]:
+def dataset(workspace: Path, seeds, seconds: float, fps: int = FPS,
+            vertices: int | None = VERTICES) -> tuple[Path, list[Path]]:
     """(labels folder, truth files) of simulated on-table recordings of ``seeds``."""
-    recordings = [simulate_into(workspace, seed, seconds, "on_table") for seed in seeds]
+    recordings = [simulate_into(workspace, seed, seconds, "on_table", fps=fps,
+                                vertices=vertices) for seed in seeds]
     labels = extract_and_label(workspace, recordings)
     return labels, [mkv.with_suffix(".truth.parquet") for mkv in recordings]
 
@@ -57,22 +66,34 @@ def main() -> None:
     parser.add_argument("--name", default="sim-cloth-cpu")
     parser.add_argument("--epochs", type=int, default=24)
     parser.add_argument("--install", action="store_true")
+    parser.add_argument("--vertices", type=int, default=VERTICES)
+    parser.add_argument("--fps", type=int, default=FPS)
+    parser.add_argument("--train-seeds", type=int, nargs="+", default=list(TRAIN_SEEDS))
+    parser.add_argument("--train-seconds", type=float, default=TRAIN_SECONDS)
+    parser.add_argument("--heldout-seed", type=int, default=HELDOUT_SEED)
+    parser.add_argument("--heldout-seconds", type=float, default=HELDOUT_SECONDS)
+    parser.add_argument("--train-args", default="",
+                        help="more `paintlabel train` options, e.g. '--width 16 --lr 3e-3'")
     args = parser.parse_args()
     sys.path.insert(0, str(REPO))
-    train, _ = dataset(args.work / "train", TRAIN_SEEDS, TRAIN_SECONDS)
-    heldout, heldout_truths = dataset(args.work / "heldout", [HELDOUT_SEED], HELDOUT_SECONDS)
+    train, _ = dataset(args.work / "train", args.train_seeds, args.train_seconds, args.fps,
+                       args.vertices)
+    heldout, heldout_truths = dataset(args.work / "heldout", [args.heldout_seed],
+                                      args.heldout_seconds, args.fps, args.vertices)
     run = args.work / "runs" / "cpu"
     if not (run / "metrics.json").is_file():
         started = time.perf_counter()
         cli("train", str(train), "--preset", "cpu", "--epochs", str(args.epochs), "--out",
-            str(run), "--resume" if (run / "checkpoint.pt").is_file() else "--overwrite")
+            str(run), *args.train_args.split(),
+            "--resume" if (run / "checkpoint.pt").is_file() else "--overwrite")
         print(f"trained in {time.perf_counter() - started:.0f} s", flush=True)
     scores = heldout_scores(run, heldout)
     # the same network on the captures it trained on: how far it is from fitting them at all
     fit = heldout_scores(run, train, ("train",))
     canny, _ = canny_precision(heldout, ("train", "validation", "test"))
     ceiling = measure(heldout, heldout_truths, stride=2)
-    document = {"heldout_seed": HELDOUT_SEED, "train_seeds": list(TRAIN_SEEDS),
+    document = {"heldout_seed": args.heldout_seed, "train_seeds": args.train_seeds,
+                "vertices": args.vertices, "fps": args.fps,
                 "scores": scores, "training_split_scores": fit,
                 "canny_depth_edge_precision": canny, "ceiling": ceiling}
     (run / "heldout.json").write_text(json.dumps(document, indent=2) + "\n")

@@ -15,15 +15,18 @@ def cli(*args: str) -> None:
 
 
 def simulate_into(workspace: Path, seed: int, seconds: float, keep: str = "all",
-                  workers: int = 2) -> Path:
-    """``<workspace>/recordings/sim<seed>.mkv``, a 5 fps ``paintlabel simulate`` recording
-    (simulated once: same seed and settings, same bytes)."""
+                  workers: int = 2, fps: int = 5, vertices: int | None = None) -> Path:
+    """``<workspace>/recordings/sim<seed>.mkv``, a ``paintlabel simulate`` recording at
+    ``fps`` (``vertices`` per cloth side: the simulate stage's default where None), simulated
+    once: same seed and settings, same bytes."""
     mkv = workspace / "recordings" / f"sim{seed}.mkv"
     if not mkv.is_file():
-        print(f"simulating seed {seed} ({seconds:.0f} s at 5 fps, --keep {keep}) ...",
+        cloth = [] if vertices is None else ["--vertices", str(vertices)]
+        print(f"simulating seed {seed} ({seconds:.0f} s at {fps} fps, --keep {keep}"
+              f"{'' if vertices is None else f', {vertices} x {vertices} vertices'}) ...",
               flush=True)
-        cli("simulate", "--seconds", str(seconds), "--seed", str(seed), "--keep", keep,
-            "--workers", str(workers), "--out", str(mkv), "--overwrite")
+        cli("simulate", "--seconds", str(seconds), "--fps", str(fps), "--seed", str(seed),
+            "--keep", keep, "--workers", str(workers), *cloth, "--out", str(mkv), "--overwrite")
     return mkv
 
 

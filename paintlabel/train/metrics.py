@@ -20,6 +20,9 @@ from schemas.labels import MASK_CLASSES
 
 BINS = 1024
 MATCH_PX = 20.0
+# issue 25's goal for the outer edge is stated as "precision >= 0.6 at recall >= 0.6": the
+# best precision over the thresholds whose recall is at least this (from the histograms)
+GOAL_RECALL = 0.6
 # corner thresholds tried for F1@20px (blob matching per threshold): the histogram
 # thresholds b / 1024 nearest 0.05, 0.10, ..., 0.95 (0.5 exactly)
 CORNER_GRID = tuple(round(0.05 * i * BINS) / BINS for i in range(1, 20))
@@ -130,6 +133,16 @@ class SegmentationMetrics:
         fp = np.cumsum(self.negative_hist[c][::-1])[::-1]
         return np.stack([tp, fp, self.positive_hist[c].sum() - tp], axis=1)
 
+    def precision_at_recall(self, c: int, recall: float = GOAL_RECALL) -> float:
+        """The highest precision of class c over the thresholds b / BINS whose recall is at
+        least ``recall`` (0 where none reaches it): one point of the precision-recall curve,
+        read off the split itself, not an operating point chosen elsewhere."""
+        tp, fp, fn = self.counts_above(c)[1:].T
+        reached = tp >= recall * (tp + fn) if (tp + fn).max(initial=0) else np.zeros(0, bool)
+        if not reached.any():
+            return 0.0
+        return float((tp[reached] / np.maximum(tp[reached] + fp[reached], 1)).max())
+
     def iou_curve(self, c: int) -> np.ndarray:
         """IoU of class c at every threshold b / BINS (entry b)."""
         tp, fp, fn = self.counts_above(c).T
@@ -163,6 +176,7 @@ class SegmentationMetrics:
                 "iou@0.6": _ratio(tp6, tp6 + fp6 + fn6),
                 "precision": precision, "recall": recall, "f1": _f1(precision, recall),
                 "average_precision": self.average_precision(c),
+                f"precision@recall{GOAL_RECALL:g}": self.precision_at_recall(c),
             }
             if operating is not None:
                 out[name].update({f"{key}@val": value for key, value in

@@ -73,6 +73,24 @@ def test_metrics_on_known_predictions():
     r = shifted.result()["outer_edge"]
     assert r["iou@0.5"] == pytest.approx(50 / 150) and r["precision"] == 0.5
     assert r["iou@0.6"] == pytest.approx(50 / 150)
+    # recall is 0.5 at every threshold that keeps the prediction, 0 above it: never 0.6
+    assert r["precision@recall0.6"] == 0.0
+    assert result["outer_edge"]["precision@recall0.6"] == 1.0
+
+
+def test_precision_at_recall_reads_the_best_threshold_that_reaches_the_recall():
+    truth = np.zeros((1, 3, 10, 10), np.float32)
+    truth[0, :, :5] = 1  # 50 true pixels per class
+    prediction = np.zeros_like(truth)
+    prediction[0, :, :3] = 0.9  # 30 true at 0.9
+    prediction[0, :, 3:5] = 0.4  # 20 more true at 0.4 ...
+    prediction[0, :, 5:7] = 0.4  # ... with 20 false at 0.4
+    metrics = SegmentationMetrics(stride=1)
+    metrics.add(prediction, truth)
+    # recall 0.6 needs 30 true: p > 0.5 gives them with precision 1
+    assert metrics.precision_at_recall(1, 0.6) == 1.0
+    # recall 0.8 needs the 0.4 pixels: 50 true, 20 false
+    assert metrics.precision_at_recall(1, 0.8) == pytest.approx(50 / 70)
     assert match_points(np.array([[0.0, 0], [50, 50]]), np.array([[3.0, 4], [90, 90]]), 20) == 1
 
 
