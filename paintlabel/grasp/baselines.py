@@ -62,15 +62,27 @@ def _along_gradient(method: str, pixel, gx: np.ndarray, gy: np.ndarray, sign: fl
     return Grasp.at(method, row, col, dx, dy, **extra)
 
 
+def canny_depth_edges(observation: Observation, low: float = 0, high: float = 25
+                      ) -> tuple[np.ndarray, np.ndarray] | str:
+    """Canny-Depth's detector: (edges, uint8 0/255, and the 3 x 3-blurred depth in metres
+    it ran on), or the reason there is none. Canny on the blurred, inpainted depth scaled to
+    8 bit (metres x 255): the pixels Canny-Depth picks its grasp from, and what
+    ``paintlabel.eval_grasp.claim_metrics`` scores."""
+    depth = filled_depth(observation)
+    if isinstance(depth, str):
+        return depth
+    blurred = cv2.GaussianBlur(depth, (3, 3), 0)
+    return cv2.Canny(np.clip(blurred * 255, 0, 255).astype(np.uint8), low, high), blurred
+
+
 def canny_depth(observation: Observation, *, task: str = "edges", seed: int = 0,
                 low: float = 0, high: float = 25) -> Grasp:
     """Canny on the 3 x 3-blurred depth scaled to 8 bit (metres x 255), a random edge
     pixel, the direction down the Scharr depth gradient."""
-    depth = filled_depth(observation)
-    if isinstance(depth, str):
-        return Grasp.none("canny-depth", depth)
-    blurred = cv2.GaussianBlur(depth, (3, 3), 0)
-    edges = cv2.Canny(np.clip(blurred * 255, 0, 255).astype(np.uint8), low, high)
+    detected = canny_depth_edges(observation, low, high)
+    if isinstance(detected, str):
+        return Grasp.none("canny-depth", detected)
+    edges, blurred = detected
     pixel = _random_pixel(edges > 0, seed)
     if pixel is None:
         return Grasp.none("canny-depth", "no Canny edges in the depth image")
