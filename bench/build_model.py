@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_claim_metrics import table as claim_table  # noqa: E402
 from bench_depth_ceiling import measure  # noqa: E402
 from common import (  # noqa: E402
     REPO,
@@ -76,6 +77,8 @@ def main() -> None:
                         help="more `paintlabel train` options, e.g. '--width 16 --lr 3e-3'")
     args = parser.parse_args()
     sys.path.insert(0, str(REPO))
+    from paintlabel.eval_grasp.claim_metrics import claim_metrics
+
     train, _ = dataset(args.work / "train", args.train_seeds, args.train_seconds, args.fps,
                        args.vertices)
     heldout, heldout_truths = dataset(args.work / "heldout", [args.heldout_seed],
@@ -92,15 +95,19 @@ def main() -> None:
     fit = heldout_scores(run, train, ("train",))
     canny, _ = canny_precision(heldout, ("train", "validation", "test"))
     ceiling = measure(heldout, heldout_truths, stride=2)
+    # issue 25: folds, the operating point and the grasp point on the simulator's truth,
+    # the network (its run folder, as predict runs it) beside Canny-Depth
+    claim = claim_metrics(run, heldout, heldout_truths, per_capture=False)
     document = {"heldout_seed": args.heldout_seed, "train_seeds": args.train_seeds,
                 "vertices": args.vertices, "fps": args.fps,
                 "scores": scores, "training_split_scores": fit,
-                "canny_depth_edge_precision": canny, "ceiling": ceiling}
+                "canny_depth_edge_precision": canny, "ceiling": ceiling, "claim": claim}
     (run / "heldout.json").write_text(json.dumps(document, indent=2) + "\n")
     for name in ("corner", "outer_edge", "inner_edge"):
         s = scores[name]
         print(f"held-out {name:11s} IoU@val {s['iou@val']:.3f} P {s['precision@val']:.3f} "
               f"R {s['recall@val']:.3f} AP {s['average_precision']:.3f}")
+    print(claim_table(claim))
     print(f"held-out corner F1@20px {scores['corner']['f1@20px@val']:.3f}; Canny-Depth edge "
           f"precision {canny:.3f}")
     if args.install:
