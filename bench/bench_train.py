@@ -1,12 +1,16 @@
 """Benchmark the segmenter (issue 6's figures).
 
-    python bench/bench_train.py latency [--model paintlabel/models/NAME]
+    python bench/bench_train.py latency [--model paintlabel/models/NAME] [--int8 FOLDER |
+        --calibration LABELS] [--runs 50] [--no-torch]
     python bench/bench_train.py step
     python bench/bench_train.py train [--work DIR] [--seed 11] [--seconds 600] [--epochs 6]
 
 ``latency``: the segmenter on one 243 x 255 input (the authors' 255 x 243 crop at stride 2),
 PyTorch (float32 and bfloat16) and ONNX Runtime (``--model``: that model folder's
-``model.onnx``, e.g. the shipped one), on 1 and 2 CPU threads (median of 50 runs).
+``model.onnx``, e.g. the shipped one, at each graph optimisation level; with ``--int8
+FOLDER`` or ``--calibration LABELS`` also its int8 model folder), on 2 and 1 CPU threads
+(median of ``--runs``, default 50), each with the load average beside it (``--no-torch``:
+ONNX Runtime only).
 
 ``step``: seconds per training step on the CPU, float32 against bfloat16 autocast,
 channels-last and ``torch.compile`` (the recipe's precision choice).
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -34,7 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import REPO, canny_precision, cli, simulated_recording  # noqa: E402
 
 
-def _median_ms(call, runs: int = 50) -> float:
+def _median_ms(call, runs: int = 50) -> float:  # after 5 warm-up runs
     for _ in range(5):
         call()
     times = []
@@ -45,10 +50,13 @@ def _median_ms(call, runs: int = 50) -> float:
     return 1e3 * statistics.median(times)
 
 
-def latency(model_folder: Path | None = None) -> None:
-    """The segmenter on one input, median of 50 runs, 1 and 2 threads: PyTorch float32 and
-    bfloat16 autocast, and ONNX Runtime — the model folder's ``model.onnx`` (the shipped
-    model) if given, else a fresh ``cpu``-preset network (same shapes, same cost)."""
+def latency(model_folder: Path | None = None, int8: Path | None = None,
+            calibration: Path | None = None, runs: int = 50, torch_too: bool = True) -> None:
+    """The segmenter on one input, median of ``runs`` runs, 1 and 2 threads: PyTorch float32
+    and bfloat16 autocast (``torch_too``), and ONNX Runtime — the model folder's
+    ``model.onnx`` (the shipped model) if given, else a fresh ``cpu``-preset network (same
+    shapes, same cost). With a model folder also its int8 folder (``int8``, or one made on
+    the train captures of ``calibration``) and fp32 at each graph optimisation level."""
     import onnxruntime as ort
     import torch
 
@@ -67,28 +75,59 @@ def latency(model_folder: Path | None = None) -> None:
         else:
             torch.onnx.export(model, (x,), path, input_names=["depth"],
                               output_names=["logits"], opset_version=17, dynamo=False)
+        if model_folder is not None and int8 is None and calibration is not None:
+            from paintlabel.predict.quantize import quantize_model_folder
+
+            int8 = quantize_model_folder(model_folder, Path(tmp) / "int8", calibration).parent
+        level = ort.GraphOptimizationLevel
+        # name -> (model, optimisation level, whether idle threads spin: ORT's default yes;
+        # no spinning gives the core back to other jobs, which matters on a shared CPU)
+        variants = {"fp32, what predict runs (ORT_ENABLE_ALL, the default)": (
+            path, level.ORT_ENABLE_ALL, True)}
+        if model_folder is not None:
+            variants["fp32, ORT_ENABLE_EXTENDED (no NCHWc layout)"] = (
+                path, level.ORT_ENABLE_EXTENDED, True)
+            variants["fp32, ORT_ENABLE_BASIC"] = (path, level.ORT_ENABLE_BASIC, True)
+            variants["fp32, ORT_ENABLE_ALL, no spinning"] = (path, level.ORT_ENABLE_ALL, False)
+        if int8 is not None:
+            variants[f"int8 model folder {int8} (ORT_ENABLE_ALL)"] = (
+                int8 / "model.onnx", level.ORT_ENABLE_ALL, True)
+            variants["int8, ORT_ENABLE_ALL, no spinning"] = (int8 / "model.onnx",
+                                                             level.ORT_ENABLE_ALL, False)
         print(f"input 1 x 1 x {shape[0]} x {shape[1]}; ONNX model {path} "
-              f"({path.stat().st_size / 1e6:.1f} MB)")
-        for threads in (1, 2):
-            torch.set_num_threads(threads)
-            with torch.inference_mode():
-                fp32 = _median_ms(lambda: model(x))
+              f"({path.stat().st_size / 1e6:.1f} MB); median of {runs} runs; load average "
+              f"{_load()}", flush=True)
+        for threads in (2, 1):
+            if torch_too:
+                torch.set_num_threads(threads)
+                with torch.inference_mode():
+                    fp32 = _median_ms(lambda: model(x), runs)
 
-                def bf16():
-                    with torch.autocast("cpu", dtype=torch.bfloat16):
-                        model(x)
+                    def bf16():
+                        with torch.autocast("cpu", dtype=torch.bfloat16):
+                            model(x)
 
-                half = _median_ms(bf16)
-            print(f"PyTorch, {threads} thread(s): {fp32:.1f} ms float32, {half:.1f} ms "
-                  "bfloat16 autocast")
-            options = ort.SessionOptions()
-            options.intra_op_num_threads = threads
-            options.inter_op_num_threads = 1
-            session = ort.InferenceSession(str(path), options)
-            name = session.get_inputs()[0].name
-            feed = {name: x.numpy()}
-            onnx_ms = _median_ms(lambda s=session, f=feed: s.run(None, f))
-            print(f"ONNX Runtime, {threads} thread(s): {onnx_ms:.1f} ms")
+                    half = _median_ms(bf16, runs)
+                print(f"PyTorch, {threads} thread(s): {fp32:.1f} ms float32, {half:.1f} ms "
+                      f"bfloat16 autocast (load {_load()})", flush=True)
+            for name, (onnx_path, optimisation, spinning) in variants.items():
+                options = ort.SessionOptions()
+                options.intra_op_num_threads = threads
+                options.inter_op_num_threads = 1
+                options.graph_optimization_level = optimisation
+                options.log_severity_level = 3
+                options.add_session_config_entry("session.intra_op.allow_spinning",
+                                                 "1" if spinning else "0")
+                session = ort.InferenceSession(str(onnx_path), options,
+                                               providers=["CPUExecutionProvider"])
+                feed = {session.get_inputs()[0].name: x.numpy()}
+                onnx_ms = _median_ms(lambda s=session, f=feed: s.run(None, f), runs)
+                print(f"ONNX Runtime, {threads} thread(s), {name}: {onnx_ms:.1f} ms (load "
+                      f"{_load()})", flush=True)
+
+
+def _load() -> str:
+    return "/".join(f"{v:.2f}" for v in os.getloadavg())
 
 
 def step_speed(compile_too: bool = True) -> None:
@@ -174,10 +213,17 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=6)
     parser.add_argument("--model", type=Path, default=None,
                         help="latency: a model folder (model.onnx + onnx.json)")
+    parser.add_argument("--int8", type=Path, default=None,
+                        help="latency: an int8 model folder (paintlabel export --int8)")
+    parser.add_argument("--calibration", type=Path, default=None,
+                        help="latency: a labels/1 dataset to make --model's int8 folder on")
+    parser.add_argument("--runs", type=int, default=50, help="latency: runs per median")
+    parser.add_argument("--no-torch", action="store_true",
+                        help="latency: ONNX Runtime only")
     args = parser.parse_args()
     sys.path.insert(0, str(REPO))
     if args.what == "latency":
-        latency(args.model)
+        latency(args.model, args.int8, args.calibration, args.runs, not args.no_torch)
     elif args.what == "step":
         step_speed()
     else:

@@ -121,13 +121,37 @@ def train_command(
 
 def export_command(
     ctx: typer.Context,
-    run: Path | None = typer.Argument(None, help="A run folder (paintlabel train)."),
+    run: Path | None = typer.Argument(
+        None, help="A run folder (paintlabel train); with --int8 any model folder (model.onnx "
+                   "+ onnx.json, e.g. paintlabel/models/sim-cloth-cpu)."),
+    int8: bool = typer.Option(False, "--int8",
+                              help="Also write an int8 model folder (ONNX Runtime static "
+                                   "quantisation): ~2x faster on the CPU."),
+    calibration: Path | None = typer.Option(
+        None, help="--int8: a labels/1 dataset; its train captures set the int8 ranges."),
+    calibration_captures: int = typer.Option(
+        ExportConfig().calibration_captures,
+        help="--int8: at most this many calibration captures, evenly spaced."),
+    out: Path | None = typer.Option(None, "--out", "-o",
+                                    help="--int8: the int8 model folder (default RUN/int8)."),
+    overwrite: bool = typer.Option(False, "--overwrite",
+                                   help="--int8: replace a non-empty --out."),
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:
-    """Write RUN/model.onnx (and onnx.json) from the run's best weights."""
-    _need_torch("export")
-    from paintlabel.train.export import export_onnx
-
+    """Write RUN/model.onnx (and onnx.json) from the run's best weights; --int8 also an int8
+    model folder."""
     config = layered(ExportConfig, ctx, config_file)
     config.validate()
-    typer.echo(f"wrote {export_onnx(config.run)}")
+    # a model folder without model.pt (a shipped model) is quantised as it is: no torch
+    if not config.int8 or (Path(config.run) / "model.pt").is_file():
+        _need_torch("export")
+        from paintlabel.train.export import export_onnx
+
+        typer.echo(f"wrote {export_onnx(config.run)}")
+    if config.int8:
+        from paintlabel.predict.quantize import quantize_model_folder
+
+        written = quantize_model_folder(config.run, config.int8_out(), config.calibration,
+                                        config.calibration_captures,
+                                        overwrite=config.overwrite)
+        typer.echo(f"wrote {written} (int8)")

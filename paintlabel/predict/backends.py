@@ -52,7 +52,7 @@ class TorchNetwork:
 
 class OnnxNetwork:
     """A model folder's ``model.onnx`` in ONNX Runtime (CPU; ``intra_op_num_threads`` left
-    at ONNX Runtime's default, one thread per physical core)."""
+    at ONNX Runtime's default, one thread per physical core): float32 or int8 alike."""
 
     backend = "onnxruntime"
 
@@ -72,6 +72,10 @@ class OnnxNetwork:
             providers.insert(0, "CUDAExecutionProvider")
         options = onnxruntime.SessionOptions()
         options.log_severity_level = 3  # errors only: no warnings on stderr
+        # every graph optimisation, the x86 NCHWc layout and the int8 (QDQ -> QLinearConv)
+        # fusions included: ONNX Runtime's default, said here because an int8 model folder
+        # (paintlabel.predict.quantize) is only fast with them (bench/bench_train.py latency)
+        options.graph_optimization_level = onnxruntime.GraphOptimizationLevel.ORT_ENABLE_ALL
         try:
             self.session = onnxruntime.InferenceSession(str(path), options,
                                                         providers=providers)

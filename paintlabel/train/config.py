@@ -160,11 +160,37 @@ def from_dict(body: dict, base: TrainConfig | None = None, source: str = "config
     return from_table(TrainConfig, body, source, base)
 
 
+CALIBRATION_CAPTURES = 32  # export --int8: enough captures for stable MinMax ranges
+
+
 @dataclass
 class ExportConfig:
-    run: Path | None = None  # a paintlabel train run folder; required
+    # a paintlabel train run folder; required. With int8, any model folder will do (the
+    # shipped models have no run folder)
+    run: Path | None = None
+    int8: bool = False  # also write an int8 model folder (paintlabel.predict.quantize)
+    calibration: Path | None = None  # int8: the labels/1 dataset whose train split calibrates
+    # int8: at most this many calibration captures, evenly spaced over the train split
+    calibration_captures: int = setting(CALIBRATION_CAPTURES, ge=1)
+    out: Path | None = None  # int8: the int8 model folder (default RUN/int8)
+    overwrite: bool = False  # int8: replace a non-empty out
+
+    def int8_out(self) -> Path:
+        return self.out if self.out is not None else Path(self.run) / "int8"
 
     def validate(self) -> None:
         if self.run is None:
             raise PaintlabelError("no run given (the RUN argument, or 'run' in the --config "
                                   "file)")
+        if self.int8 and self.calibration is None:
+            raise PaintlabelError("--int8 needs --calibration LABELS (a labels/1 dataset "
+                                  "whose train captures set the int8 ranges)")
+        if not self.int8:
+            given = [flag for flag, unset in (
+                ("--calibration", self.calibration is None), ("--out", self.out is None),
+                ("--calibration-captures", self.calibration_captures == CALIBRATION_CAPTURES),
+                ("--overwrite", not self.overwrite)) if not unset]
+            if given:
+                raise PaintlabelError(f"{given[0]} is an --int8 option (without it, export "
+                                      "writes RUN/model.onnx and RUN/onnx.json)")
+        check_bounds(self)
