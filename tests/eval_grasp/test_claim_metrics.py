@@ -16,8 +16,9 @@ from paintlabel.eval_grasp.claim_metrics import ClaimRules, chosen_uv, claim_met
 from paintlabel.eval_grasp.uv_raster import lens, rasterise
 from paintlabel.grasp.record import Grasp, GraspPoses
 from paintlabel.io.png import decode_png
+from paintlabel.models import default_model
 
-SHIPPED = Path(__file__).resolve().parents[2] / "paintlabel" / "models" / "sim-cloth-cpu"
+SHIPPED = default_model()  # the model predict runs without --model
 
 
 @pytest.fixture(scope="module")
