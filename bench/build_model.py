@@ -13,8 +13,14 @@
    Canny-Depth's edge precision and the label/depth ceilings (bench_depth_ceiling.py) on the
    same captures, and on its own training captures (how far it is from fitting them), into
    ``RUN/heldout.json``;
-5. with ``--install``, copies ``model.onnx``, ``onnx.json`` and ``heldout.json`` into
-   ``paintlabel/models/NAME/`` (MODEL_CARD.md there is written by hand from these figures).
+5. quantises the run to int8 (``paintlabel export RUN --int8``, calibrated on 64 of its
+   training captures: what ``predict`` runs, issue 25) into ``RUN/int8`` and scores that
+   folder the same way, and measures the claim on the simulator's truth (folds, the
+   operating point, the grasp point, beside Canny-Depth: ``claim_metrics``) for both;
+6. with ``--install``, copies the int8 folder's ``model.onnx`` and ``onnx.json``, with
+   ``heldout.json`` and the run's ``metrics.json`` (the held-out figures added under
+   ``heldout``) into ``paintlabel/models/NAME/`` (MODEL_CARD.md there is written by hand from
+   these figures).
 
 Every step is skipped when its output exists, so an interrupted build continues. Same seeds,
 same machine: the same recordings, labels and weights.
@@ -37,6 +43,7 @@ from common import (  # noqa: E402
     canny_precision,
     cli,
     extract_and_label,
+    folder_scores,
     heldout_scores,
     simulate_into,
 )
@@ -90,18 +97,26 @@ def main() -> None:
             str(run), *args.train_args.split(),
             "--resume" if (run / "checkpoint.pt").is_file() else "--overwrite")
         print(f"trained in {time.perf_counter() - started:.0f} s", flush=True)
-    scores = heldout_scores(run, heldout)
+    int8 = run / "int8"
+    if not (int8 / "model.onnx").is_file():
+        cli("export", str(run), "--int8", "--calibration", str(train),
+            "--calibration-captures", "64", "--out", str(int8), "--overwrite")
+    # what is shipped and what predict runs: the int8 folder, through ONNX Runtime
+    scores = folder_scores(int8, heldout)
+    fp32_scores = heldout_scores(run, heldout)
     # the same network on the captures it trained on: how far it is from fitting them at all
     fit = heldout_scores(run, train, ("train",))
     canny, _ = canny_precision(heldout, ("train", "validation", "test"))
     ceiling = measure(heldout, heldout_truths, stride=2)
     # issue 25: folds, the operating point and the grasp point on the simulator's truth,
-    # the network (its run folder, as predict runs it) beside Canny-Depth
-    claim = claim_metrics(run, heldout, heldout_truths, per_capture=False)
+    # the network as predict runs it beside Canny-Depth
+    claim = claim_metrics(int8, heldout, heldout_truths, per_capture=False)
+    claim_fp32 = claim_metrics(run, heldout, heldout_truths, per_capture=False)
     document = {"heldout_seed": args.heldout_seed, "train_seeds": args.train_seeds,
-                "vertices": args.vertices, "fps": args.fps,
-                "scores": scores, "training_split_scores": fit,
-                "canny_depth_edge_precision": canny, "ceiling": ceiling, "claim": claim}
+                "vertices": args.vertices, "fps": args.fps, "network": "int8",
+                "scores": scores, "fp32_scores": fp32_scores, "training_split_scores": fit,
+                "canny_depth_edge_precision": canny, "ceiling": ceiling, "claim": claim,
+                "claim_fp32": claim_fp32}
     (run / "heldout.json").write_text(json.dumps(document, indent=2) + "\n")
     for name in ("corner", "outer_edge", "inner_edge"):
         s = scores[name]
@@ -113,9 +128,13 @@ def main() -> None:
     if args.install:
         target = REPO / "paintlabel" / "models" / args.name
         target.mkdir(parents=True, exist_ok=True)
-        for name in ("model.onnx", "onnx.json", "heldout.json"):
-            shutil.copyfile(run / name, target / name)
-        shutil.copyfile(run / "metrics.json", target / "metrics.json")
+        for name in ("model.onnx", "onnx.json"):
+            shutil.copyfile(int8 / name, target / name)
+        shutil.copyfile(run / "heldout.json", target / "heldout.json")
+        metrics = json.loads((run / "metrics.json").read_text())
+        metrics["heldout"] = {key: document[key] for key in (
+            "heldout_seed", "network", "scores", "fp32_scores", "claim")}
+        (target / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         print(f"installed into {target}")
 
 

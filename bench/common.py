@@ -82,6 +82,29 @@ def heldout_scores(run: Path, dataset: Path, names=("train", "validation", "test
     return metrics.result(thresholds)
 
 
+def folder_scores(folder: Path, dataset: Path, names=("train", "validation", "test")) -> dict:
+    """A model folder (``model.onnx`` + ``onnx.json``, e.g. an int8 one) on every capture of
+    the ``names`` splits of ``dataset``, through predict's own ONNX Runtime path, at 0.5/0.6
+    and at the folder's thresholds: the figures :func:`heldout_scores` gives for a run."""
+    from paintlabel.io.png import decode_png
+    from paintlabel.predict.segmenter import load_segmenter
+    from paintlabel.train.metrics import SegmentationMetrics
+    from paintlabel.train.preprocess import prepare_depth, prepare_mask
+    from schemas.parquet import iter_rows
+
+    segmenter = load_segmenter(folder, backend="onnxruntime")
+    thresholds = segmenter.thresholds
+    metrics = SegmentationMetrics(segmenter.preprocess.stride, (0.5, thresholds["corner"]))
+    for row in iter_rows(every_split(dataset, names), ["depth", "mask"]):
+        if row["depth"] is None or row["mask"] is None:
+            continue
+        probabilities = segmenter.network(prepare_depth(decode_png(row["depth"]["bytes"]),
+                                                        segmenter.preprocess))
+        target = prepare_mask(decode_png(row["mask"]["bytes"]), segmenter.preprocess)
+        metrics.add(probabilities[None], target[None])
+    return metrics.result(thresholds)
+
+
 def canny_precision(dataset: Path, splits=("test",), tolerance_px: int = 2
                     ) -> tuple[float, float]:
     """Canny-Depth's edge pixels on ``splits``: the share within ``tolerance_px`` of a true

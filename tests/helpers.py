@@ -102,3 +102,22 @@ class RecordingBar:
 
     def close(self):
         self.events.append(("close", None))
+
+
+def tiny_simulated_workspace(root: Path) -> dict[str, Path]:
+    """A tiny simulated recording in ``root`` (3 captures, 0.6 s; its depth camera's pose and
+    ground truth beside it), extracted and labelled: ``{"recording", "frames", "labels",
+    "truth"}`` — the inputs the predict and claim tests share."""
+    from paintlabel.extract import ExtractConfig, extract
+    from paintlabel.label import LabelConfig, SplitRule, label
+    from paintlabel.simulate import SimulateConfig, simulate
+
+    recording = root / "recordings" / "sim.mkv"
+    simulate(SimulateConfig(out=recording, seconds=0.6, seed=4, progress=False))
+    frames = root / "frames" / "sim"
+    extract(ExtractConfig(recording=recording, out=frames, progress=False))
+    labels = root / "labels"
+    label(LabelConfig(frames=[frames], out=labels, paint="sim", progress=False,
+                      split=SplitRule(block_seconds=0.2, guard_seconds=0.0)))
+    return {"recording": recording, "frames": frames, "labels": labels,
+            "truth": recording.with_suffix(".truth.parquet")}

@@ -43,6 +43,20 @@ def _triangles(u, v, z, valid):
     return [np.concatenate([p[i] for p in parts]).astype(np.float64) for i in range(9)]
 
 
+def triangle_boxes(x0, y0, x1, y1, x2, y2, width: int, height: int):
+    """Per triangle (image-space corner arrays): twice its signed area and the integer pixel
+    centres its bounding box covers, clipped to a ``width`` x ``height`` image —
+    ``(area2, x_lo, x_hi, y_lo, y_hi, keep)``; ``keep`` drops degenerate triangles and those
+    covering no pixel centre. Shared by every z-buffer here and in ``eval_grasp.uv_raster``."""
+    area2 = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    x_lo = np.maximum(np.ceil(np.minimum(np.minimum(x0, x1), x2)), 0)
+    x_hi = np.minimum(np.floor(np.maximum(np.maximum(x0, x1), x2)), width - 1)
+    y_lo = np.maximum(np.ceil(np.minimum(np.minimum(y0, y1), y2)), 0)
+    y_hi = np.minimum(np.floor(np.maximum(np.maximum(y0, y1), y2)), height - 1)
+    keep = (np.abs(area2) > 1e-12) & (x_lo <= x_hi) & (y_lo <= y_hi)
+    return area2, x_lo, x_hi, y_lo, y_hi, keep
+
+
 def register_depth_to_color(depth: np.ndarray, calibration: DeviceCalibration) -> np.ndarray:
     """The depth image seen from the colour camera: (Hc, Wc) uint16 colour-frame Z in mm.
 
@@ -57,13 +71,8 @@ def register_depth_to_color(depth: np.ndarray, calibration: DeviceCalibration) -
         u.reshape(shape), v.reshape(shape), zc.reshape(shape), valid.reshape(shape)
     )
 
-    area2 = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
     # Integer pixel centres covered by each triangle's bounding box, clipped to the image.
-    x_lo = np.maximum(np.ceil(np.minimum(np.minimum(x0, x1), x2)), 0)
-    x_hi = np.minimum(np.floor(np.maximum(np.maximum(x0, x1), x2)), wc - 1)
-    y_lo = np.maximum(np.ceil(np.minimum(np.minimum(y0, y1), y2)), 0)
-    y_hi = np.minimum(np.floor(np.maximum(np.maximum(y0, y1), y2)), hc - 1)
-    keep = (np.abs(area2) > 1e-12) & (x_lo <= x_hi) & (y_lo <= y_hi)
+    area2, x_lo, x_hi, y_lo, y_hi, keep = triangle_boxes(x0, y0, x1, y1, x2, y2, wc, hc)
 
     x0, y0, z0, x1, y1, z1, x2, y2, z2, area2, x_lo, y_lo, x_hi, y_hi = (
         arr[keep] for arr in (x0, y0, z0, x1, y1, z1, x2, y2, z2, area2, x_lo, y_lo, x_hi, y_hi)

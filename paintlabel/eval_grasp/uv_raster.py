@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from paintlabel.calibration.raster import triangle_boxes
+
 # a pixel centre exactly on an edge shared by two triangles is filled by at least one of them
 _EDGE_EPS = 1e-9
 
@@ -112,12 +114,8 @@ def rasterise(vertex_xyz: np.ndarray, vertex_uv: np.ndarray, camera_to_world: np
 
     triangles = triangles[valid[triangles].all(axis=1)]
     (x0, x1, x2), (y0, y1, y2) = (pixels[triangles, 0].T, pixels[triangles, 1].T)
-    area2 = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
-    x_lo = np.maximum(np.ceil(np.minimum(np.minimum(x0, x1), x2)), 0)
-    x_hi = np.minimum(np.floor(np.maximum(np.maximum(x0, x1), x2)), width - 1)
-    y_lo = np.maximum(np.ceil(np.minimum(np.minimum(y0, y1), y2)), 0)
-    y_hi = np.minimum(np.floor(np.maximum(np.maximum(y0, y1), y2)), height - 1)
-    keep = (np.abs(area2) > 1e-12) & (x_lo <= x_hi) & (y_lo <= y_hi)
+    area2, x_lo, x_hi, y_lo, y_hi, keep = triangle_boxes(x0, y0, x1, y1, x2, y2, width,
+                                                          height)
     triangles, x0, x1, x2, y0, y1, y2, area2, x_lo, x_hi, y_lo, y_hi = (
         a[keep] for a in (triangles, x0, x1, x2, y0, y1, y2, area2, x_lo, x_hi, y_lo, y_hi))
     inverse_z = 1.0 / camera[triangles, 2]  # (T, 3): 1/z is affine in the image

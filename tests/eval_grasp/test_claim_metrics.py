@@ -17,6 +17,7 @@ from paintlabel.eval_grasp.uv_raster import lens, rasterise
 from paintlabel.grasp.record import Grasp, GraspPoses
 from paintlabel.io.png import decode_png
 from paintlabel.models import default_model
+from tests.helpers import tiny_simulated_workspace
 
 SHIPPED = default_model()  # the model predict runs without --model
 
@@ -25,19 +26,7 @@ SHIPPED = default_model()  # the model predict runs without --model
 def simulated(tmp_path_factory) -> dict[str, Path]:
     """3 captures (0.6 s) of a simulated recording, extracted and labelled (as
     tests/predict's ``simulated``): ``{"labels", "truth"}``."""
-    from paintlabel.extract import ExtractConfig, extract
-    from paintlabel.label import LabelConfig, SplitRule, label
-    from paintlabel.simulate import SimulateConfig, simulate
-
-    root = tmp_path_factory.mktemp("claim-ws")
-    recording = root / "recordings" / "sim.mkv"
-    simulate(SimulateConfig(out=recording, seconds=0.6, seed=4, progress=False))
-    frames = root / "frames" / "sim"
-    extract(ExtractConfig(recording=recording, out=frames, progress=False))
-    labels = root / "labels"
-    label(LabelConfig(frames=[frames], out=labels, paint="sim", progress=False,
-                      split=SplitRule(block_seconds=0.2, guard_seconds=0.0)))
-    return {"labels": labels, "truth": recording.with_suffix(".truth.parquet")}
+    return tiny_simulated_workspace(tmp_path_factory.mktemp("claim-ws"))
 
 
 @pytest.fixture(scope="module")

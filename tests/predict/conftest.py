@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from paintlabel.io.png import encode_png
-from tests.helpers import blocked_import_env
+from tests.helpers import blocked_import_env, tiny_simulated_workspace
 
 
 @pytest.fixture(scope="package")
@@ -51,16 +51,4 @@ def simulated(tmp_path_factory) -> dict[str, Path]:
     """A tiny simulated recording (3 captures; its depth camera's pose in the file's tags),
     its frames folder and its labels dataset — what the shipped model was trained on, and
     inputs that carry a camera pose: ``{"recording", "frames", "labels"}``."""
-    from paintlabel.extract import ExtractConfig, extract
-    from paintlabel.label import LabelConfig, SplitRule, label
-    from paintlabel.simulate import SimulateConfig, simulate
-
-    root = tmp_path_factory.mktemp("sim-ws")
-    recording = root / "recordings" / "sim.mkv"
-    simulate(SimulateConfig(out=recording, seconds=0.6, seed=4, progress=False))
-    frames = root / "frames" / "sim"
-    extract(ExtractConfig(recording=recording, out=frames, progress=False))
-    labels = root / "labels"
-    label(LabelConfig(frames=[frames], out=labels, paint="sim", progress=False,
-                      split=SplitRule(block_seconds=0.2, guard_seconds=0.0)))
-    return {"recording": recording, "frames": frames, "labels": labels}
+    return tiny_simulated_workspace(tmp_path_factory.mktemp("sim-ws"))
