@@ -20,6 +20,9 @@ cause) differ, and which, beside the chosen pixels that differ::
 
     PAINTLABEL_SIM_PERTURB_M=1e-9 paintlabel eval-grasp ... --out B
     python bench/bench_eval_grasp.py compare A B
+
+and, per method both ran, the paired count on those cloths (both / only A / only B /
+neither) with the exact McNemar p — e.g. A the oracle's table and B the shipped model's.
 """
 
 from __future__ import annotations
@@ -170,6 +173,17 @@ def compare(args) -> None:
         done = [rows[k] for k in shared]
         print(f"{name}: {sum(r['success'] for r in done)}/{len(done)} successes")
     print(f"{len(flips)} of {len(shared)} outcomes differ; {pixels} chosen pixels differ")
+    # the same cloths seen by two segmenters (A: --segmenter oracle, B: shipped): paired
+    from paintlabel.eval_grasp.paired import exact_mcnemar
+
+    for method in sorted({k[2] for k in shared}):
+        keys = [k for k in shared if k[2] == method]
+        won = [(a[k]["success"], b[k]["success"]) for k in keys]
+        only_a = sum(x and not y for x, y in won)
+        only_b = sum(y and not x for x, y in won)
+        print(f"{method}: both {sum(x and y for x, y in won)}, only A {only_a}, only B "
+              f"{only_b}, neither {sum(not x and not y for x, y in won)}; exact McNemar "
+              f"p = {exact_mcnemar(only_a, only_b):.2g}")
 
 
 def main() -> None:
