@@ -95,6 +95,10 @@ def train_command(
     max_batches: int | None = typer.Option(None, help="At most this many batches per epoch."),
     resume: bool = typer.Option(False, "--resume",
                                 help="Continue the run in --out from its checkpoint."),
+    finish: bool = typer.Option(False, "--finish",
+                                help="With --resume: no more epochs; score the best weights "
+                                     "so far and write metrics.json and the ONNX (a run "
+                                     "stopped early)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Start the run in --out anew."),
     config_file: Path | None = CONFIG_OPTION,
 ) -> None:

@@ -81,6 +81,10 @@ class TrainConfig:
     device: Literal["cpu", "cuda"] = "cpu"
     loader_workers: int = setting(2, ge=0)
     resume: bool = False
+    # with resume: no more epochs — the run ends where its checkpoint stands (its best weights
+    # scored, the operating point chosen, metrics.json and the ONNX written), for a long run
+    # stopped early (Ctrl-C, a time limit) that should be used as it is
+    finish: bool = False
     overwrite: bool = False
     rrd_captures: int = setting(3, ge=0)  # validation captures shown in Rerun each epoch
     progress: bool = True
@@ -92,6 +96,8 @@ class TrainConfig:
         return workspace.run_in(workspace_dir, table or self.preset)
 
     def validate(self) -> None:
+        if self.finish and not self.resume:
+            raise PaintlabelError("--finish ends a run from its checkpoint: give --resume too")
         if self.resume and self.overwrite:  # before anything about the run to resume
             raise PaintlabelError("--resume and --overwrite exclude each other: --resume "
                                   "continues the run in --out, --overwrite starts it anew")

@@ -227,13 +227,15 @@ def train(config: TrainConfig) -> TrainSummary:
 
             rerun = TrainRerun(session.out / "train.rrd", session.evaluation["validation"].dataset,
                                config.rrd_captures, session.history)
-        for epoch in range(session.start_epoch, config.epochs):
+        # --finish: end the run where its checkpoint stands (no more epochs)
+        last_epoch = session.start_epoch if config.finish else config.epochs
+        for epoch in range(session.start_epoch, last_epoch):
             record = _epoch(session, epoch)
             if state.main:
                 _save_epoch(session, epoch, record)
                 rerun.epoch(epoch + 1, record, session.net, session.device)
         summary = _finish(session, started)
-        summary.epochs_trained = max(0, config.epochs - session.start_epoch)
+        summary.epochs_trained = max(0, last_epoch - session.start_epoch)
         if state.main:
             rerun.close()
         summary.seconds = time.perf_counter() - started
@@ -279,7 +281,8 @@ def _resume(session: _Session) -> None:
     if saved.get("format") != RUN_FORMAT:
         raise PaintlabelError("checkpoint from another paintlabel version",
                               session.checkpoint_path)
-    recipe.check_resumable(session.config, saved, len(session.train_loader))
+    if not session.config.finish:  # --finish runs no step of the schedule
+        recipe.check_resumable(session.config, saved, len(session.train_loader))
     session.net.load_state_dict(saved["model"])
     session.optimizer.load_state_dict(saved["optimizer"])
     session.schedule.load_state_dict(saved["schedule"])

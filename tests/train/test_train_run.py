@@ -48,6 +48,24 @@ def test_resume_continues_without_losing_or_repeating_an_epoch(tiny_dataset, tmp
         assert torch.equal(whole[key], again[key]), key
 
 
+def test_finish_ends_a_stopped_run_where_its_checkpoint_stands(tiny_dataset, tmp_path):
+    stopped = tmp_path / "stopped"
+    train(tiny_config(tiny_dataset, stopped, epochs=1))
+    finished = json.loads((stopped / "metrics.json").read_text())
+    # what the end of a run writes, gone: as a run stopped (Ctrl-C) after its checkpoint
+    for name in ("metrics.json", "thresholds.json", "model.onnx", "onnx.json"):
+        (stopped / name).unlink()
+    # --finish trains nothing more, whatever --epochs the run had planned
+    summary = train(tiny_config(tiny_dataset, stopped, epochs=3, resume=True, finish=True))
+    assert summary.epochs_trained == 0 and summary.epochs_run == 1
+    again = json.loads((stopped / "metrics.json").read_text())
+    assert [h["epoch"] for h in again["history"]] == [1]
+    assert again["test"] == finished["test"] and again["thresholds"] == finished["thresholds"]
+    assert (stopped / "model.onnx").is_file() and (stopped / "thresholds.json").is_file()
+    assert_clean_error(run_cli("train", tiny_dataset, "--out", stopped, "--finish"),
+                       "--finish", "--resume")
+
+
 def test_onnx_runtime_matches_pytorch(tiny_run):
     ort = pytest.importorskip("onnxruntime")
     out, _ = tiny_run
