@@ -55,6 +55,7 @@ class TrainSummary:
     captures_per_second: float = 0.0
     loader_share: float = 0.0
     epochs_trained: int | None = None  # by this call (--resume: after the checkpoint's); None: all
+    finished_early: bool = False  # --finish ended it before the epochs it had planned
 
     def line(self) -> str:
         test = self.metrics.get("test", {})
@@ -67,6 +68,9 @@ class TrainSummary:
                   f"test IoU@0.5 {scores}; at the thresholds chosen on validation "
                   f"{operating}")
         trained = self.epochs_run if self.epochs_trained is None else self.epochs_trained
+        if trained == 0 and self.finished_early:  # --finish before the planned last epoch
+            return (f"{self.out} ended after {count(self.epochs_run, 'epoch')} (--finish): "
+                    f"{result}; scored and exported in {self.seconds:.0f} s")
         if trained == 0:  # --resume of a run whose last epoch was done: scored again only
             return (f"{self.out} was already complete ({count(self.epochs_run, 'epoch')}): "
                     f"nothing left to train; {result}; scored and exported again in "
@@ -236,6 +240,7 @@ def train(config: TrainConfig) -> TrainSummary:
                 rerun.epoch(epoch + 1, record, session.net, session.device)
         summary = _finish(session, started)
         summary.epochs_trained = max(0, last_epoch - session.start_epoch)
+        summary.finished_early = last_epoch < config.epochs
         if state.main:
             rerun.close()
         summary.seconds = time.perf_counter() - started

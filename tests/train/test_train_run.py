@@ -58,6 +58,7 @@ def test_finish_ends_a_stopped_run_where_its_checkpoint_stands(tiny_dataset, tmp
     # --finish trains nothing more, whatever --epochs the run had planned
     summary = train(tiny_config(tiny_dataset, stopped, epochs=3, resume=True, finish=True))
     assert summary.epochs_trained == 0 and summary.epochs_run == 1
+    assert "ended after 1 epoch (--finish)" in summary.line()
     again = json.loads((stopped / "metrics.json").read_text())
     assert [h["epoch"] for h in again["history"]] == [1]
     assert again["test"] == finished["test"] and again["thresholds"] == finished["thresholds"]
