@@ -386,6 +386,8 @@ def _finish(session: _Session, started: float) -> TrainSummary:
                     "training": {"captures_per_second": summary.captures_per_second,
                                  "loader_share": summary.loader_share,
                                  "seconds": elapsed}}
+        if session.config.finish:  # the figures above are this call's, which ran no epoch
+            document["training"]["ended_by"] = "--resume --finish"
         _atomic_text(out / "metrics.json", json.dumps(document, indent=2) + "\n")
         export_onnx(out)
     return summary

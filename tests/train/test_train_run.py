@@ -61,6 +61,7 @@ def test_finish_ends_a_stopped_run_where_its_checkpoint_stands(tiny_dataset, tmp
     assert "ended after 1 epoch (--finish)" in summary.line()
     again = json.loads((stopped / "metrics.json").read_text())
     assert [h["epoch"] for h in again["history"]] == [1]
+    assert again["training"]["ended_by"] == "--resume --finish"
     assert again["test"] == finished["test"] and again["thresholds"] == finished["thresholds"]
     assert (stopped / "model.onnx").is_file() and (stopped / "thresholds.json").is_file()
     assert_clean_error(run_cli("train", tiny_dataset, "--out", stopped, "--finish"),
