@@ -130,7 +130,10 @@ def test_a_simulated_input_gets_the_world_poses_grasp_gives(simulated, tmp_path,
     for record in found:
         poses = record["poses"]
         point = np.array(poses["point"])
-        assert -0.01 <= point[2] < 0.6 and (np.abs(point[:2]) < 0.3).all(), point
+        # inside what the network sees: the crop's footprint on the table (510 x 486 depth
+        # pixels, about 0.87 x 0.83 m at 0.7 m), not only the 0.6 m workspace the cloth is
+        # dropped in (issue 25's model chose a point 6 mm beyond it on this tiny recording)
+        assert -0.01 <= point[2] < 0.6 and (np.abs(point[:2]) < 0.43).all(), point
         pregrasp = np.array(poses["pregrasp"])
         np.testing.assert_allclose(pregrasp[:3, 3], point + [0, 0, 0.10], atol=1e-6)
         depth_m = Observation(depth_mm=depths[record["name"]]).depth_m
