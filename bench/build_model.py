@@ -1,13 +1,14 @@
 """Rebuild the model shipped in ``paintlabel/models/`` from nothing (issue 11).
 
-    python bench/build_model.py [--work datasets/shipped] [--name sim-cloth-cpu]
-                                [--epochs 24] [--install] [--vertices 25 --fps 15 ...]
+    python bench/build_model.py [--work datasets/shipped] [--name sim-cloth25-cpu]
+                                [--epochs 32] [--install] [--vertices 25 --fps 15 ...]
 
 1. simulates the training recordings (``paintlabel simulate --keep on_table``, seeds
    ``--train-seeds``, ``--train-seconds`` each at ``--fps``, on a cloth of ``--vertices``
    per side: the cloth lying on the table after drops, as the robot sees it) and one
    held-out recording (seed ``--heldout-seed``, never trained or tuned on);
-2. extracts and labels them (the recordings' own paint file, the default 4:1:1 split);
+2. extracts and labels them (the recordings' own paint file, 4:1:1 in six blocks per
+   recording);
 3. trains the ``cpu`` preset (``paintlabel train --preset cpu --epochs N``);
 4. scores the run on every held-out capture at the thresholds it chose on validation, with
    Canny-Depth's edge precision and the label/depth ceilings (bench_depth_ceiling.py) on the
@@ -53,26 +54,29 @@ from common import (  # noqa: E402
 # a core per kept capture at 5 fps): three times the captures of the same simulated drops
 # (the sim-cloth-cpu model of issue 11 was seeds 200-207, 60 s at 5 fps, 13 x 13; held out
 # seed 900, 40 s)
-TRAIN_SEEDS = tuple(range(200, 209))
+TRAIN_SEEDS = tuple(range(200, 206))
 HELDOUT_SEED = 900
 TRAIN_SECONDS, HELDOUT_SECONDS = 20.0, 20.0
 FPS, VERTICES = 15, 25
 
 
 def dataset(workspace: Path, seeds, seconds: float, fps: int = FPS,
-            vertices: int | None = VERTICES) -> tuple[Path, list[Path]]:
+            vertices: int | None = VERTICES, blocks: bool = True) -> tuple[Path, list[Path]]:
     """(labels folder, truth files) of simulated on-table recordings of ``seeds``."""
     recordings = [simulate_into(workspace, seed, seconds, "on_table", fps=fps,
                                 vertices=vertices) for seed in seeds]
-    labels = extract_and_label(workspace, recordings)
+    # ``blocks``: six per recording deal an exact 4:1:1 (the label stage's 5 s blocks leave a
+    # 20 s recording no test split); the held-out set is scored whole, in the default blocks
+    labels = extract_and_label(workspace, recordings,
+                               block_seconds=seconds / 6 if blocks else None)
     return labels, [mkv.with_suffix(".truth.parquet") for mkv in recordings]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--work", type=Path, default=REPO / "datasets" / "shipped")
-    parser.add_argument("--name", default="sim-cloth-cpu")
-    parser.add_argument("--epochs", type=int, default=24)
+    parser.add_argument("--name", default="sim-cloth25-cpu")
+    parser.add_argument("--epochs", type=int, default=32)
     parser.add_argument("--install", action="store_true")
     parser.add_argument("--vertices", type=int, default=VERTICES)
     parser.add_argument("--fps", type=int, default=FPS)
@@ -89,7 +93,8 @@ def main() -> None:
     train, _ = dataset(args.work / "train", args.train_seeds, args.train_seconds, args.fps,
                        args.vertices)
     heldout, heldout_truths = dataset(args.work / "heldout", [args.heldout_seed],
-                                      args.heldout_seconds, args.fps, args.vertices)
+                                      args.heldout_seconds, args.fps, args.vertices,
+                                      blocks=False)
     run = args.work / "runs" / "cpu"
     if not (run / "metrics.json").is_file():
         started = time.perf_counter()

@@ -31,16 +31,18 @@ def simulate_into(workspace: Path, seed: int, seconds: float, keep: str = "all",
 
 
 def extract_and_label(workspace: Path, recordings: list[Path], workers: int = 2,
-                      relabel: bool = False) -> Path:
+                      relabel: bool = False, block_seconds: float | None = None) -> Path:
     """``<workspace>/labels``: each recording extracted once into ``<workspace>/frames``, then
-    all labelled into one dataset (again only if ``relabel`` or it is not there yet)."""
+    all labelled into one dataset (again only if ``relabel`` or it is not there yet), in
+    ``block_seconds`` blocks where given (else the label stage's default)."""
     for mkv in recordings:
         frames = workspace / "frames" / mkv.stem
         if not frames.is_dir():
             cli("extract", str(mkv), "--out", str(frames), "--overwrite")
     labels = workspace / "labels"
     if relabel or not (labels / "meta" / "info.json").is_file():
-        cli("label", str(workspace / "frames"), "--workers", str(workers), "--out",
+        blocks = [] if block_seconds is None else ["--block-seconds", f"{block_seconds:.8g}"]
+        cli("label", str(workspace / "frames"), "--workers", str(workers), *blocks, "--out",
             str(labels), "--overwrite")
     return labels
 
