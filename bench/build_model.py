@@ -1,15 +1,18 @@
 """Rebuild the model shipped in ``paintlabel/models/`` from nothing (issue 11).
 
     python bench/build_model.py [--work datasets/shipped] [--name sim-cloth25-cpu]
-                                [--epochs 32] [--install] [--vertices 25 --fps 15 ...]
+                                [--epochs 32] [--run cpu] [--train-args "..."] [--install]
+                                [--vertices 25 --fps 15 ...]
 
 1. simulates the training recordings (``paintlabel simulate --keep on_table``, seeds
    ``--train-seeds``, ``--train-seconds`` each at ``--fps``, on a cloth of ``--vertices``
    per side: the cloth lying on the table after drops, as the robot sees it) and one
    held-out recording (seed ``--heldout-seed``, never trained or tuned on);
 2. extracts and labels them (the recordings' own paint file, 4:1:1 in six blocks per
-   recording);
-3. trains the ``cpu`` preset (``paintlabel train --preset cpu --epochs N``);
+   recording; labelled again when seeds were added);
+3. trains the ``cpu`` preset (``paintlabel train --preset cpu --epochs N``) into
+   ``WORK/runs/RUN`` (``--run``, default ``cpu``; ``--train-args`` adds options, such as
+   ``--init-from`` an earlier run);
 4. scores the run on every held-out capture at the thresholds it chose on validation, with
    Canny-Depth's edge precision and the label/depth ceilings (bench_depth_ceiling.py) on the
    same captures, and on its own training captures (how far it is from fitting them), into
@@ -84,6 +87,9 @@ def main() -> None:
     parser.add_argument("--train-seconds", type=float, default=TRAIN_SECONDS)
     parser.add_argument("--heldout-seed", type=int, default=HELDOUT_SEED)
     parser.add_argument("--heldout-seconds", type=float, default=HELDOUT_SECONDS)
+    parser.add_argument("--run", default="cpu",
+                        help="the run folder's name under WORK/runs (another name: another "
+                             "run on the same data, e.g. one started with --init-from)")
     parser.add_argument("--train-args", default="",
                         help="more `paintlabel train` options, e.g. '--width 16 --lr 3e-3'")
     args = parser.parse_args()
@@ -95,7 +101,7 @@ def main() -> None:
     heldout, heldout_truths = dataset(args.work / "heldout", [args.heldout_seed],
                                       args.heldout_seconds, args.fps, args.vertices,
                                       blocks=False)
-    run = args.work / "runs" / "cpu"
+    run = args.work / "runs" / args.run
     if not (run / "metrics.json").is_file():
         started = time.perf_counter()
         cli("train", str(train), "--preset", "cpu", "--epochs", str(args.epochs), "--out",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -40,11 +41,21 @@ def extract_and_label(workspace: Path, recordings: list[Path], workers: int = 2,
         if not frames.is_dir():
             cli("extract", str(mkv), "--out", str(frames), "--overwrite")
     labels = workspace / "labels"
-    if relabel or not (labels / "meta" / "info.json").is_file():
+    if relabel or _labelled_recordings(labels) != {mkv.stem for mkv in recordings}:
         blocks = [] if block_seconds is None else ["--block-seconds", f"{block_seconds:.8g}"]
         cli("label", str(workspace / "frames"), "--workers", str(workers), *blocks, "--out",
             str(labels), "--overwrite")
     return labels
+
+
+def _labelled_recordings(labels: Path) -> set[str] | None:
+    """The recordings a labels/1 dataset holds (None: no dataset there), so that one made
+    before more recordings were simulated is labelled again with them."""
+    info = labels / "meta" / "info.json"
+    if not info.is_file():
+        return None
+    splits = json.loads(info.read_text()).get("splits", {})
+    return {name for split in splits.values() for name in split.get("recordings", {})}
 
 
 def simulated_recording(work: Path, seed: int, seconds: float) -> tuple[Path, Path]:

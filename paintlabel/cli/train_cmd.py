@@ -93,6 +93,10 @@ def train_command(
     loader_workers: int = typer.Option(_DEFAULT.loader_workers,
                                        help="DataLoader worker processes."),
     max_batches: int | None = typer.Option(None, help="At most this many batches per epoch."),
+    init_from: Path | None = typer.Option(
+        None, "--init-from", help="Start from the best weights of this run folder (same "
+                                  "network) instead of random ones: a warm start, e.g. on "
+                                  "more data; optimiser and schedule start anew."),
     resume: bool = typer.Option(False, "--resume",
                                 help="Continue the run in --out from its checkpoint."),
     finish: bool = typer.Option(False, "--finish",

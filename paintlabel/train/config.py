@@ -80,6 +80,11 @@ class TrainConfig:
     seed: int = 0
     device: Literal["cpu", "cuda"] = "cpu"
     loader_workers: int = setting(2, ge=0)
+    # a run folder (its model.pt) whose weights start this run instead of random ones: a warm
+    # start, e.g. on a larger dataset; the network must be the same. The optimiser and the
+    # schedule start anew (a checkpoint's are for another dataset's steps). --resume
+    # ignores it: the checkpoint holds the weights
+    init_from: Path | None = None
     resume: bool = False
     # with resume: no more epochs — the run ends where its checkpoint stands (its best weights
     # scored, the operating point chosen, metrics.json and the ONNX written), for a long run

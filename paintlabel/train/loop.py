@@ -263,6 +263,8 @@ def _start(config: TrainConfig, out: Path, state, splits) -> _Session:
     torch.manual_seed(config.seed)
     np.random.seed(config.seed)
     net = build_model(config.network).to(device)
+    if config.init_from is not None and not config.resume:
+        net.load_state_dict(_initial_weights(config))
     optimizer = recipe.build_optimizer(config, net.parameters())
     train_set, sampler, train_loader, evaluation = _loaders(config, splits, state)
     schedule = recipe.build_schedule(config, optimizer, len(train_loader))
@@ -277,6 +279,28 @@ def _start(config: TrainConfig, out: Path, state, splits) -> _Session:
         session.model = torch.compile(session.model)
     session.scaler = torch.amp.GradScaler("cuda", enabled=recipe.uses_grad_scaler(config))
     return session
+
+
+def _initial_weights(config: TrainConfig) -> dict:
+    """The state dict of ``--init-from``'s run folder (its best weights, model.pt); one
+    line if it is not a run folder of the same network."""
+    source = Path(config.init_from)
+    path = source / "model.pt" if source.is_dir() else source
+    if not path.is_file():
+        raise PaintlabelError("--init-from: not a paintlabel run folder (no model.pt)", source)
+    try:
+        saved = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as exc:  # torch raises many kinds for a bad file
+        raise PaintlabelError(f"--init-from: unreadable model.pt ({exc.__class__.__name__})",
+                              path) from None
+    if not isinstance(saved, dict) or saved.get("format") != RUN_FORMAT:
+        raise PaintlabelError("--init-from: a run folder from another paintlabel version", path)
+    previous = from_dict(saved["config"], source=str(path))
+    changed = _changed_settings(previous, config, parts=("network",))
+    if changed:
+        raise PaintlabelError(f"--init-from: its network differs from this run's ({changed})",
+                              path)
+    return saved["state_dict"]
 
 
 def _resume(session: _Session) -> None:
@@ -393,12 +417,13 @@ def _finish(session: _Session, started: float) -> TrainSummary:
     return summary
 
 
-def _changed_settings(previous: TrainConfig, config: TrainConfig) -> str:
-    """``"network.width 4 -> 8, ..."``: the network and preprocessing settings that differ."""
+def _changed_settings(previous: TrainConfig, config: TrainConfig,
+                      parts: tuple[str, ...] = ("network", "preprocess")) -> str:
+    """``"network.width 4 -> 8, ..."``: the settings of ``parts`` that differ."""
     from dataclasses import asdict
 
     changes = []
-    for part in ("network", "preprocess"):
+    for part in parts:
         before, after = asdict(getattr(previous, part)), asdict(getattr(config, part))
         changes += [f"{part}.{key} {before[key]} -> {after[key]}" for key in before
                     if before[key] != after[key]]

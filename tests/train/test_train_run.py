@@ -68,6 +68,35 @@ def test_finish_ends_a_stopped_run_where_its_checkpoint_stands(tiny_dataset, tmp
                        "--finish", "--resume")
 
 
+def test_init_from_starts_from_another_runs_best_weights(tiny_dataset, tmp_path, tiny_run):
+    source, _ = tiny_run
+    best = torch.load(source / "model.pt", weights_only=False)["state_dict"]
+    warm = tmp_path / "warm"
+    # no epoch run: --max-batches 1 and lr so small that the weights barely move
+    summary = train(tiny_config(tiny_dataset, warm, epochs=1, max_batches=1,
+                                learning_rate=1e-12, init_from=source))
+    assert summary.epochs_run == 1
+    started = torch.load(warm / "checkpoint.pt", weights_only=False)["model"]
+    cold = tmp_path / "cold"
+    train(tiny_config(tiny_dataset, cold, epochs=1, max_batches=1, learning_rate=1e-12))
+    random = torch.load(cold / "checkpoint.pt", weights_only=False)["model"]
+    key = next(k for k in best if k.endswith("weight"))
+    assert torch.allclose(started[key], best[key], atol=1e-6)
+    assert not torch.allclose(random[key], best[key], atol=1e-3)
+    saved = json.loads((warm / "config.json").read_text())["config"]
+    assert saved["init_from"] == str(source)
+    # another network, or a folder that is not a run: one line, exit 2, nothing started
+    wide = tmp_path / "wide"
+    result = run_cli("train", tiny_dataset, "--out", wide, "--preset", "authors", "--width",
+                     "8", "--depth", "2", "--crop", "none", "--stride", "4",
+                     "--init-from", source)
+    assert_clean_error(result, "--init-from", "network.base_channels 4 -> 8")
+    assert not wide.exists()
+    assert_clean_error(run_cli("train", tiny_dataset, "--out", wide, "--crop", "none",
+                               "--init-from", tmp_path), "--init-from", "no model.pt")
+    assert not wide.exists()
+
+
 def test_onnx_runtime_matches_pytorch(tiny_run):
     ort = pytest.importorskip("onnxruntime")
     out, _ = tiny_run
