@@ -28,6 +28,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import folder_predictions  # noqa: E402
+
 from schemas.labels import MASK_CLASSES  # noqa: E402
 
 VARIANTS = {  # name -> quantize_model_folder settings
@@ -38,31 +41,14 @@ VARIANTS = {  # name -> quantize_model_folder settings
 }
 
 
-def labelled(dataset: Path):
-    """(name, uint16 depth, (H, W, 3) mask) of every capture of every split."""
-    from paintlabel.io.png import decode_png
-    from schemas.labels import split_shards
-    from schemas.parquet import iter_rows
-
-    for shards in split_shards(dataset)[0].values():
-        for row in iter_rows(shards, ["recording", "capture_index", "depth", "mask"]):
-            if row["depth"] is None or row["mask"] is None:
-                continue
-            yield (f"{row['recording']}-{row['capture_index']:06d}",
-                   decode_png(row["depth"]["bytes"]), decode_png(row["mask"]["bytes"]))
-
-
 def network_probabilities(folder: Path, dataset: Path) -> tuple[np.ndarray, np.ndarray, dict]:
-    """(N, 3, H', W') probabilities and targets at the network's resolution, thresholds."""
-    from paintlabel.predict.segmenter import load_segmenter
-    from paintlabel.train.preprocess import prepare_depth, prepare_mask
-
-    segmenter = load_segmenter(folder, backend="onnxruntime")
-    probabilities, targets = [], []
-    for _, depth, mask in labelled(dataset):
-        probabilities.append(segmenter.network(prepare_depth(depth, segmenter.preprocess)))
-        targets.append(prepare_mask(mask, segmenter.preprocess))
-    return np.stack(probabilities), np.stack(targets), segmenter.thresholds
+    """(N, 3, H', W') probabilities and targets at the network's resolution of every
+    labelled capture of every split, and the folder's thresholds: stacked, to compare two
+    networks pixel by pixel."""
+    segmenter, predictions = folder_predictions(folder, dataset)
+    pairs = list(predictions)
+    return (np.stack([p for p, _ in pairs]), np.stack([t for _, t in pairs]),
+            segmenter.thresholds)
 
 
 def scores(probabilities: np.ndarray, targets: np.ndarray, thresholds: dict,

@@ -95,25 +95,39 @@ def heldout_scores(run: Path, dataset: Path, names=("train", "validation", "test
     return metrics.result(thresholds)
 
 
-def folder_scores(folder: Path, dataset: Path, names=("train", "validation", "test")) -> dict:
-    """A model folder (``model.onnx`` + ``onnx.json``, e.g. an int8 one) on every capture of
-    the ``names`` splits of ``dataset``, through predict's own ONNX Runtime path, at 0.5/0.6
-    and at the folder's thresholds: the figures :func:`heldout_scores` gives for a run."""
+def folder_predictions(folder: Path, dataset: Path, names=("train", "validation", "test")):
+    """(segmenter, iterator of (probabilities (3, H', W'), target) per labelled capture of
+    the ``names`` splits of ``dataset``): a model folder (``model.onnx`` + ``onnx.json``,
+    e.g. an int8 one) run through predict's own ONNX Runtime path, at the network's
+    resolution."""
     from paintlabel.io.png import decode_png
     from paintlabel.predict.segmenter import load_segmenter
-    from paintlabel.train.metrics import SegmentationMetrics
     from paintlabel.train.preprocess import prepare_depth, prepare_mask
     from schemas.parquet import iter_rows
 
     segmenter = load_segmenter(folder, backend="onnxruntime")
+
+    def predictions():
+        for row in iter_rows(every_split(dataset, names), ["depth", "mask"]):
+            if row["depth"] is None or row["mask"] is None:
+                continue
+            depth = prepare_depth(decode_png(row["depth"]["bytes"]), segmenter.preprocess)
+            yield (segmenter.network(depth),
+                   prepare_mask(decode_png(row["mask"]["bytes"]), segmenter.preprocess))
+
+    return segmenter, predictions()
+
+
+def folder_scores(folder: Path, dataset: Path, names=("train", "validation", "test")) -> dict:
+    """A model folder on every capture of the ``names`` splits of ``dataset``
+    (:func:`folder_predictions`), at 0.5/0.6 and at the folder's thresholds: the figures
+    :func:`heldout_scores` gives for a run."""
+    from paintlabel.train.metrics import SegmentationMetrics
+
+    segmenter, predictions = folder_predictions(folder, dataset, names)
     thresholds = segmenter.thresholds
     metrics = SegmentationMetrics(segmenter.preprocess.stride, (0.5, thresholds["corner"]))
-    for row in iter_rows(every_split(dataset, names), ["depth", "mask"]):
-        if row["depth"] is None or row["mask"] is None:
-            continue
-        probabilities = segmenter.network(prepare_depth(decode_png(row["depth"]["bytes"]),
-                                                        segmenter.preprocess))
-        target = prepare_mask(decode_png(row["mask"]["bytes"]), segmenter.preprocess)
+    for probabilities, target in predictions:
         metrics.add(probabilities[None], target[None])
     return metrics.result(thresholds)
 
