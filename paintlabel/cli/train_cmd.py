@@ -15,7 +15,8 @@ from paintlabel.train.config import ExportConfig, TrainConfig
 _DEFAULT = TrainConfig()
 # options that set a setting of a nested table, or under another name
 _NESTED = {"width": "network.base_channels", "depth": "network.depth",
-           "crop": "preprocess.crop", "stride": "preprocess.stride", "lr": "learning_rate",
+           "upsampling": "network.upsampling", "crop": "preprocess.crop",
+           "stride": "preprocess.stride", "lr": "learning_rate",
            "lr_step": "lr_step_epochs", "no_augment": "augment",
            "normalize": "preprocess.normalize"}
 
@@ -82,6 +83,10 @@ def train_command(
     width: int = typer.Option(_DEFAULT.network.base_channels,
                               help="Channels of the first level (authors 16, paper 64)."),
     depth: int = typer.Option(_DEFAULT.network.depth, help="Down/up steps."),
+    upsampling: Literal["transposed", "nearest"] = typer.Option(
+        _DEFAULT.network.upsampling, help="Up-steps: transposed (the authors' 2 x 2 "
+                                          "transposed convolutions) or nearest (1 x 1 "
+                                          "convolution, nearest x 2: faster in int8)."),
     crop: str = typer.Option(",".join(map(str, _DEFAULT.preprocess.crop)),
                              help="Workspace crop TOP,LEFT,HEIGHT,WIDTH in depth pixels, or "
                                   "none."),

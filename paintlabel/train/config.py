@@ -48,9 +48,17 @@ class NetworkConfig:
     base_channels: int = setting(16, ge=1, flag="--width")
     depth: int = setting(4, ge=1, le=6)  # down (and up) steps
     padding: Literal["same", "valid"] = "same"  # "valid": the paper's unpadded U-Net
+    # "transposed": the authors' 2 x 2 transposed convolutions; "nearest": a 1 x 1 convolution
+    # and nearest x 2 (faster in int8 on a CPU; paintlabel.train.unet)
+    upsampling: Literal["transposed", "nearest"] = "transposed"
 
     def validate(self) -> None:
         check_bounds(self)
+        for name, allowed in (("padding", ("same", "valid")),
+                              ("upsampling", ("transposed", "nearest"))):
+            if getattr(self, name) not in allowed:
+                raise PaintlabelError(f"{name} must be one of {', '.join(allowed)} (got "
+                                      f"{getattr(self, name)!r})")
 
 
 @dataclass(frozen=True)

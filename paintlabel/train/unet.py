@@ -8,6 +8,14 @@ strategy (one tile here), the input is first mirrored (reflect padding) by the n
 border, 6 * 2**depth - 4 pixels a side (92 for depth 4), and on up to the next size at which
 every pooled map is even, so the valid convolutions' output covers the whole input and is
 cropped back to it. Either way the output has the input's size.
+
+``upsampling="transposed"`` is the authors' up-step (a 2 x 2 transposed convolution of stride
+2). ``"nearest"`` is a 1 x 1 convolution to the level's channels at the low resolution, then
+nearest-neighbour x 2 (the two commute: the same function as upsampling first, at a quarter of
+the work): the same maps and parameter count but for the up-steps' 4x fewer weights, and in
+int8 ONNX Runtime keeps its whole graph channels-last, where the transposed convolution's
+pixel shuffle (DepthToSpace) has no channels-last kernel and is transposed around at every
+level (docs/figures.md: 0.84x the time of the int8 network).
 """
 
 from __future__ import annotations
@@ -71,9 +79,18 @@ def mirror_pad(x: torch.Tensor, top: int, bottom: int, left: int, right: int) ->
     return x
 
 
+def _up_step(cin: int, cout: int, upsampling: str) -> nn.Module:
+    if upsampling == "transposed":
+        return nn.ConvTranspose2d(cin, cout, 2, stride=2)
+    if upsampling == "nearest":
+        return nn.Sequential(nn.Conv2d(cin, cout, 1), nn.Upsample(scale_factor=2,
+                                                                  mode="nearest"))
+    raise ValueError(f"upsampling must be transposed or nearest (got {upsampling!r})")
+
+
 class UNet(nn.Module):
     def __init__(self, in_channels: int = 1, classes: int = 3, base_channels: int = 16,
-                 depth: int = 4, padding: str = "same"):
+                 depth: int = 4, padding: str = "same", upsampling: str = "transposed"):
         super().__init__()
         self.depth = depth
         self.same = padding == "same"
@@ -81,7 +98,7 @@ class UNet(nn.Module):
         widths = [base_channels * 2 ** i for i in range(depth + 1)]
         self.down = nn.ModuleList([DoubleConv(in_channels, widths[0], pad)] + [
             DoubleConv(widths[i], widths[i + 1], pad) for i in range(depth)])
-        self.up = nn.ModuleList([nn.ConvTranspose2d(widths[i + 1], widths[i], 2, stride=2)
+        self.up = nn.ModuleList([_up_step(widths[i + 1], widths[i], upsampling)
                                  for i in reversed(range(depth))])
         self.merge = nn.ModuleList([DoubleConv(2 * widths[i], widths[i], pad)
                                     for i in reversed(range(depth))])
@@ -138,5 +155,6 @@ class UNet(nn.Module):
 
 
 def build_model(network) -> UNet:
-    model = UNet(1, 3, network.base_channels, network.depth, network.padding)
+    model = UNet(1, 3, network.base_channels, network.depth, network.padding,
+                 network.upsampling)
     return model.to(memory_format=torch.channels_last)

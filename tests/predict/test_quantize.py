@@ -208,3 +208,29 @@ def test_export_int8_of_a_run_folder_exports_then_quantises(tiny_run, tiny_datas
     assert record["quantization"]["source"] == "run"
     segmenter = load_segmenter(run / "int8")
     assert segmenter.backend == "onnxruntime" and segmenter.thresholds == record["thresholds"]
+
+
+def test_a_nearest_upsampling_run_quantises_without_a_pixel_shuffle(tiny_dataset, frames,
+                                                                   tmp_path):
+    """``--upsampling nearest``: the int8 graph has Resize where the transposed network has
+    ConvTranspose (rewritten as Conv + DepthToSpace), and agrees with the float32 one."""
+    pytest.importorskip("torch")
+    from dataclasses import replace
+
+    from paintlabel.train.loop import train
+    from tests.tiny_training import tiny_config
+
+    run = tmp_path / "nearest"
+    config = tiny_config(tiny_dataset, run, epochs=1)
+    train(replace(config, network=replace(config.network, upsampling="nearest")))
+    result = run_cli("export", run, "--int8", "--calibration", tiny_dataset,
+                     "--calibration-captures", 2)
+    assert result.returncode == 0, result.stderr
+    ops = {node.op_type for node in onnx.load(str(run / "int8" / "model.onnx")).graph.node}
+    assert "Resize" in ops and not ops & {"ConvTranspose", "DepthToSpace"}
+    from paintlabel.predict.stage import depth_images
+
+    _, depth = next(iter(depth_images(frames)))
+    p32 = probabilities(load_segmenter(run), depth)
+    p8 = probabilities(load_segmenter(run / "int8"), depth)
+    assert np.abs(p32 - p8).mean() < 0.01

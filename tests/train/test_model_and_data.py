@@ -35,6 +35,29 @@ def test_presets_are_the_authors_and_the_papers_networks():
     assert valid(torch.zeros(1, 1, 100, 120)).shape[-2:] == (100, 120)
 
 
+@pytest.mark.parametrize("padding", ["same", "valid"])
+def test_nearest_upsampling_is_the_same_network_but_its_up_steps(padding):
+    from paintlabel.train.config import NetworkConfig
+
+    transposed = UNet(base_channels=4, depth=3, padding=padding).eval()
+    nearest = build_model(NetworkConfig(4, 3, padding, "nearest")).eval()
+    x = torch.rand(1, 1, 61, 70)
+    assert nearest(x).shape == transposed(x).shape == (1, 3, 61, 70)
+    assert not any(isinstance(m, torch.nn.ConvTranspose2d) for m in nearest.modules())
+    # each up-step's weights: 1 x 1 instead of 2 x 2, the rest of the network alike
+    count = [sum(p.numel() for p in net.parameters()) for net in (transposed, nearest)]
+    up_weights = sum(4 * 2 ** (i + 1) * 4 * 2 ** i for i in range(3))
+    assert count[0] - count[1] == 3 * up_weights
+    # the 1 x 1 convolution before the nearest x 2 is the same as after it
+    step = nearest.up[0]
+    low = torch.rand(1, 32, 5, 6)
+    after = torch.nn.functional.conv2d(torch.nn.functional.interpolate(low, scale_factor=2),
+                                       step[0].weight, step[0].bias)
+    assert torch.allclose(step(low), after, atol=1e-5)
+    with pytest.raises(PaintlabelError, match="upsampling must be one of"):
+        NetworkConfig(4, 3, padding, "bilinear").validate()
+
+
 def test_one_preprocessing_fills_holes_and_normalises():
     depth = np.full((40, 60), 700, np.uint16)
     depth[10:20, 10:30] = 650

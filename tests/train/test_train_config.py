@@ -32,7 +32,8 @@ stride = 4
     config = json.loads((out / "config.json").read_text())["config"]
     # from the file, although the command line has defaults for them (0, none, 2)
     assert config["seed"] == 7 and config["max_batches"] == 1 and config["loader_workers"] == 0
-    assert config["network"] == {"base_channels": 4, "depth": 2, "padding": "same"}
+    assert config["network"] == {"base_channels": 4, "depth": 2, "padding": "same",
+                                 "upsampling": "transposed"}
     # typed on the command line: wins over the file
     assert config["epochs"] == 2 and config["preprocess"] == {"crop": None, "stride": 4,
                                                               "normalize": "height"}

@@ -31,13 +31,16 @@ depth = 2
 """)
     out = tmp_path / "paper"
     result = run_cli("train", tiny_dataset, "--preset", "paper", "--config", settings,
-                     "--epochs", "1", "--crop", "none", "--stride", "4", "--out", out)
+                     "--epochs", "1", "--crop", "none", "--stride", "4", "--upsampling",
+                     "nearest", "--out", out)
     assert result.returncode == 0, result.stderr
     config = json.loads((out / "config.json").read_text())["config"]
     assert config["preset"] == "paper"
     # from the paper preset: unpadded convolutions (kept although the file sets the
-    # network's other keys), min-max input, StepLR, the BCE alone, no forced bf16
-    assert config["network"] == {"base_channels": 4, "depth": 2, "padding": "valid"}
+    # network's other keys; the up-steps typed), min-max input, StepLR, the BCE alone, no
+    # forced bf16
+    assert config["network"] == {"base_channels": 4, "depth": 2, "padding": "valid",
+                                 "upsampling": "nearest"}
     assert config["preprocess"] == {"crop": None, "stride": 4, "normalize": "minmax"}
     assert (config["lr_schedule"], config["lr_step_epochs"], config["lr_gamma"]) == (
         "step", 30, 0.5)
