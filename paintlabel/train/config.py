@@ -53,12 +53,7 @@ class NetworkConfig:
     upsampling: Literal["transposed", "nearest"] = "transposed"
 
     def validate(self) -> None:
-        check_bounds(self)
-        for name, allowed in (("padding", ("same", "valid")),
-                              ("upsampling", ("transposed", "nearest"))):
-            if getattr(self, name) not in allowed:
-                raise PaintlabelError(f"{name} must be one of {', '.join(allowed)} (got "
-                                      f"{getattr(self, name)!r})")
+        check_bounds(self)  # the Literal fields too (padding, upsampling)
 
 
 @dataclass(frozen=True)
