@@ -15,6 +15,7 @@ class PaintlabelError(Exception):
     """A problem with the user's input, stated in one line (prefixed by the file, if any)."""
 
     def __init__(self, message: str, path: str | Path | None = None):
+        self.message = message  # without the file: for a caller that re-states it
         self.path = None if path is None else Path(path)
         text = f"{self.path}: {message}" if path is not None else message
         super().__init__(text)

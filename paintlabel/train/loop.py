@@ -38,7 +38,7 @@ from paintlabel.train.evaluate import evaluate, score_best, target_window
 from paintlabel.train.export import export_onnx
 from paintlabel.train.metrics import CRITERION
 from paintlabel.train.operating_point import THRESHOLDS_FILE, thresholds_document
-from paintlabel.train.run_folder import RUN_FORMAT
+from paintlabel.train.run_folder import RUN_FORMAT, read_model_pt
 from paintlabel.train.unet import build_model
 from schemas.labels import split_shards
 
@@ -286,16 +286,10 @@ def _initial_weights(config: TrainConfig) -> dict:
     line if it is not a run folder of the same network."""
     source = Path(config.init_from)
     path = source / "model.pt" if source.is_dir() else source
-    if not path.is_file():
-        raise PaintlabelError("--init-from: not a paintlabel run folder (no model.pt)", source)
     try:
-        saved = torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as exc:  # torch raises many kinds for a bad file
-        raise PaintlabelError(f"--init-from: unreadable model.pt ({exc.__class__.__name__})",
-                              path) from None
-    if not isinstance(saved, dict) or saved.get("format") != RUN_FORMAT:
-        raise PaintlabelError("--init-from: a run folder from another paintlabel version", path)
-    previous = from_dict(saved["config"], source=str(path))
+        saved, previous = read_model_pt(path, source)
+    except PaintlabelError as error:  # the run folder's own reasons, said as --init-from's
+        raise PaintlabelError(f"--init-from: {error.message}", error.path) from None
     changed = _changed_settings(previous, config, parts=("network",))
     if changed:
         raise PaintlabelError(f"--init-from: its network differs from this run's ({changed})",

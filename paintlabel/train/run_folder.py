@@ -16,11 +16,11 @@ from paintlabel.train.preprocess import input_shape
 from paintlabel.train.unet import build_model
 
 RUN_FORMAT = 1  # run folders of another format are refused by --resume and predict
-def load_run(run: Path, device: str = "cpu") -> tuple[torch.nn.Module, TrainConfig]:
-    """(model ready for inference, TrainConfig) of a run folder; PaintlabelError if it is
-    not one."""
-    run = Path(run)
-    path = run / "model.pt"
+def read_model_pt(path: Path, run: Path, device: str = "cpu") -> tuple[dict, TrainConfig]:
+    """(the saved dict, its TrainConfig) of a run's ``model.pt`` (the best weights) at
+    ``path``; PaintlabelError if it is missing or of another format (naming ``run``, what
+    the user gave) or unreadable (naming the file)."""
+    path = Path(path)
     if not path.is_file():
         raise PaintlabelError("not a paintlabel run folder: no model.pt (paintlabel train "
                               "writes one)", run)
@@ -32,7 +32,13 @@ def load_run(run: Path, device: str = "cpu") -> tuple[torch.nn.Module, TrainConf
         raise PaintlabelError("run folder from another paintlabel version (model format "
                               f"{saved.get('format') if isinstance(saved, dict) else '?'}, "
                               f"this paintlabel reads {RUN_FORMAT})", run)
-    config = from_dict(saved["config"], source=str(path))
+    return saved, from_dict(saved["config"], source=str(path))
+
+
+def load_run(run: Path, device: str = "cpu") -> tuple[torch.nn.Module, TrainConfig]:
+    """(model ready for inference, TrainConfig) of a run folder; PaintlabelError if it is
+    not one."""
+    saved, config = read_model_pt(Path(run) / "model.pt", run, device)
     model = build_model(config.network)
     model.load_state_dict(saved["state_dict"])
     model.input_shape = tuple(saved.get("input_shape") or input_shape((576, 640),
