@@ -13,22 +13,13 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
+import sys
 from pathlib import Path
 
 import numpy as np
 
-
-def session(path: Path, threads: int, spinning: bool):
-    import onnxruntime as ort
-
-    options = ort.SessionOptions()
-    options.intra_op_num_threads, options.inter_op_num_threads = threads, 1
-    options.log_severity_level = 3
-    options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
-    if not spinning:
-        options.add_session_config_entry("session.intra_op.allow_spinning", "0")
-    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import median_ms, onnx_session  # noqa: E402
 
 
 def main() -> None:
@@ -43,19 +34,12 @@ def main() -> None:
         for path in paths:
             for threads in (2, 1):
                 for spinning in (True, False):
-                    s = session(path, threads, spinning)
+                    s = onnx_session(path, threads, spinning)
                     shape = [1, 1, *s.get_inputs()[0].shape[2:]]
                     feed = {s.get_inputs()[0].name: np.random.default_rng(0).random(
                         shape, dtype=np.float32)}
-                    for _ in range(5):
-                        s.run(None, feed)
-                    times = []
-                    for _ in range(args.runs):
-                        started = time.perf_counter()
-                        s.run(None, feed)
-                        times.append(time.perf_counter() - started)
                     results.setdefault((str(path), threads, spinning), []).append(
-                        1e3 * statistics.median(times))
+                        median_ms(lambda s=s, f=feed: s.run(None, f), args.runs))
     print("| model | threads | spinning | median of the rounds | range |")
     print("|---|---|---|---|---|")
     for (path, threads, spinning), medians in results.items():

@@ -19,17 +19,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import folder_predictions  # noqa: E402
+from common import folder_predictions, median_ms, onnx_session  # noqa: E402
 
 from schemas.labels import MASK_CLASSES  # noqa: E402
 
@@ -61,23 +59,10 @@ def scores(probabilities: np.ndarray, targets: np.ndarray, thresholds: dict,
 
 
 def latency_ms(folder: Path, threads: int = 2, runs: int = 30) -> float:
-    import onnxruntime as ort
-
-    options = ort.SessionOptions()
-    options.intra_op_num_threads, options.inter_op_num_threads = threads, 1
-    options.log_severity_level = 3
-    session = ort.InferenceSession(str(folder / "model.onnx"), options,
-                                   providers=["CPUExecutionProvider"])
+    session = onnx_session(folder / "model.onnx", threads)
     feed = {session.get_inputs()[0].name: np.zeros(
         [1, 1, *session.get_inputs()[0].shape[2:]], np.float32)}
-    for _ in range(5):
-        session.run(None, feed)
-    times = []
-    for _ in range(runs):
-        started = time.perf_counter()
-        session.run(None, feed)
-        times.append(time.perf_counter() - started)
-    return 1e3 * statistics.median(times)
+    return median_ms(lambda: session.run(None, feed), runs)
 
 
 def compare(name: str, fp32: tuple, int8_folder: Path, dataset: Path, stride: int,

@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -36,18 +35,14 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import REPO, canny_precision, cli, simulated_recording  # noqa: E402
-
-
-def _median_ms(call, runs: int = 50) -> float:  # after 5 warm-up runs
-    for _ in range(5):
-        call()
-    times = []
-    for _ in range(runs):
-        started = time.perf_counter()
-        call()
-        times.append(time.perf_counter() - started)
-    return 1e3 * statistics.median(times)
+from common import (  # noqa: E402
+    REPO,
+    canny_precision,
+    cli,
+    median_ms,
+    onnx_session,
+    simulated_recording,
+)
 
 
 def latency(model_folder: Path | None = None, int8: Path | None = None,
@@ -57,7 +52,6 @@ def latency(model_folder: Path | None = None, int8: Path | None = None,
     ``model.onnx`` (the shipped model) if given, else a fresh ``cpu``-preset network (same
     shapes, same cost). With a model folder also its int8 folder (``int8``, or one made on
     the train captures of ``calibration``) and fp32 at each graph optimisation level."""
-    import onnxruntime as ort
     import torch
 
     from paintlabel.train.config import TrainConfig
@@ -79,21 +73,20 @@ def latency(model_folder: Path | None = None, int8: Path | None = None,
             from paintlabel.predict.quantize import quantize_model_folder
 
             int8 = quantize_model_folder(model_folder, Path(tmp) / "int8", calibration).parent
-        level = ort.GraphOptimizationLevel
         # name -> (model, optimisation level, whether idle threads spin: ORT's default yes;
         # no spinning gives the core back to other jobs, which matters on a shared CPU)
         variants = {"fp32, what predict runs (ORT_ENABLE_ALL, the default)": (
-            path, level.ORT_ENABLE_ALL, True)}
+            path, "ALL", True)}
         if model_folder is not None:
             variants["fp32, ORT_ENABLE_EXTENDED (no NCHWc layout)"] = (
-                path, level.ORT_ENABLE_EXTENDED, True)
-            variants["fp32, ORT_ENABLE_BASIC"] = (path, level.ORT_ENABLE_BASIC, True)
-            variants["fp32, ORT_ENABLE_ALL, no spinning"] = (path, level.ORT_ENABLE_ALL, False)
+                path, "EXTENDED", True)
+            variants["fp32, ORT_ENABLE_BASIC"] = (path, "BASIC", True)
+            variants["fp32, ORT_ENABLE_ALL, no spinning"] = (path, "ALL", False)
         if int8 is not None:
             variants[f"int8 model folder {int8} (ORT_ENABLE_ALL)"] = (
-                int8 / "model.onnx", level.ORT_ENABLE_ALL, True)
+                int8 / "model.onnx", "ALL", True)
             variants["int8, ORT_ENABLE_ALL, no spinning"] = (int8 / "model.onnx",
-                                                             level.ORT_ENABLE_ALL, False)
+                                                             "ALL", False)
         print(f"input 1 x 1 x {shape[0]} x {shape[1]}; ONNX model {path} "
               f"({path.stat().st_size / 1e6:.1f} MB); median of {runs} runs; load average "
               f"{_load()}", flush=True)
@@ -101,27 +94,19 @@ def latency(model_folder: Path | None = None, int8: Path | None = None,
             if torch_too:
                 torch.set_num_threads(threads)
                 with torch.inference_mode():
-                    fp32 = _median_ms(lambda: model(x), runs)
+                    fp32 = median_ms(lambda: model(x), runs)
 
                     def bf16():
                         with torch.autocast("cpu", dtype=torch.bfloat16):
                             model(x)
 
-                    half = _median_ms(bf16, runs)
+                    half = median_ms(bf16, runs)
                 print(f"PyTorch, {threads} thread(s): {fp32:.1f} ms float32, {half:.1f} ms "
                       f"bfloat16 autocast (load {_load()})", flush=True)
             for name, (onnx_path, optimisation, spinning) in variants.items():
-                options = ort.SessionOptions()
-                options.intra_op_num_threads = threads
-                options.inter_op_num_threads = 1
-                options.graph_optimization_level = optimisation
-                options.log_severity_level = 3
-                options.add_session_config_entry("session.intra_op.allow_spinning",
-                                                 "1" if spinning else "0")
-                session = ort.InferenceSession(str(onnx_path), options,
-                                               providers=["CPUExecutionProvider"])
+                session = onnx_session(onnx_path, threads, spinning, optimisation)
                 feed = {session.get_inputs()[0].name: x.numpy()}
-                onnx_ms = _median_ms(lambda s=session, f=feed: s.run(None, f), runs)
+                onnx_ms = median_ms(lambda s=session, f=feed: s.run(None, f), runs)
                 print(f"ONNX Runtime, {threads} thread(s), {name}: {onnx_ms:.1f} ms (load "
                       f"{_load()})", flush=True)
 
@@ -165,7 +150,7 @@ def step_speed(compile_too: bool = True) -> None:
         started = time.perf_counter()
         step()  # the first step compiles
         first = time.perf_counter() - started
-        seconds = _median_ms(step, runs=6) / 1e3
+        seconds = median_ms(step, runs=6) / 1e3
         print(f"{name:24s} {seconds:.2f} s a step of 8 ({8 / seconds:.1f} captures/s; first "
               f"step {first:.1f} s)", flush=True)
 

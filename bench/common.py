@@ -160,3 +160,35 @@ def canny_precision(dataset: Path, splits=("test",), tolerance_px: int = 2
             on_edge += int((edges & outer).sum())
             on_any += int((edges & regions).sum())
     return on_edge / max(total, 1), on_any / max(total, 1)
+
+
+def onnx_session(path: Path, threads: int, spinning: bool = True, optimisation: str = "ALL"):
+    """An ONNX Runtime CPU session of ``path`` as the latency benches time it: ``threads``
+    intra-op threads, one inter-op, ``ORT_ENABLE_<optimisation>``, idle threads spinning
+    (ONNX Runtime's default) or not."""
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.intra_op_num_threads, options.inter_op_num_threads = threads, 1
+    options.graph_optimization_level = getattr(ort.GraphOptimizationLevel,
+                                               f"ORT_ENABLE_{optimisation}")
+    options.log_severity_level = 3
+    options.add_session_config_entry("session.intra_op.allow_spinning",
+                                     "1" if spinning else "0")
+    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+
+
+def median_ms(call, runs: int = 50, warmup: int = 5) -> float:
+    """The median wall time of ``runs`` calls after ``warmup`` untimed ones, in ms."""
+    import statistics
+    import time
+
+    for _ in range(warmup):
+        call()
+    times = []
+    for _ in range(runs):
+        started = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - started)
+    return 1e3 * statistics.median(times)
+
