@@ -2,6 +2,7 @@
 
     python bench/bench_claim_metrics.py MODEL HELDOUT_LABELS TRUTH [TRUTH ...]
                                         [--splits train,validation,test] [--json FILE]
+                                        [--by-episode]
 
 MODEL is a model folder (``paintlabel/models/sim-cloth-cpu``) or a run folder; HELDOUT_LABELS
 a ``labels/1`` dataset of ``paintlabel simulate`` recordings never trained or tuned on; each
@@ -10,8 +11,10 @@ pixels (on the cloth, > 2 cm in UV from its border, a depth step or ridge > 3 mm
 called outer edge, outer-edge precision and recall at the operating point against the HSV
 labels and the simulator's truth, and the share of captures whose selected grasp point lies
 within 2 cm (UV) of the cloth's border — for the model (ours on its maps) and Canny-Depth
-(the authors' parameters); ``--json`` writes every figure, the definitions and one record
-per capture (``paintlabel.eval_grasp.claim_metrics``; docs/claim_metrics.md).
+(the authors' parameters), and in how many simulated episodes a majority of the grasp
+points (and every one) was within; ``--by-episode`` adds one row per episode; ``--json``
+writes every figure, the definitions and one record per capture
+(``paintlabel.eval_grasp.claim_metrics``; docs/claim_metrics.md).
 """
 
 from __future__ import annotations
@@ -54,6 +57,22 @@ def table(result: dict) -> str:
     lines.append("| grasp point within 2 cm of the border | " + " | ".join(
         f"{g['within']} / {g['captures']} ({_cell(g['share'])}; {g['found']} found, "
         f"{g['off_cloth']} off the cloth)" for g in grasp.values()) + " |")
+    episodes = result.get("by_episode") or []
+    for rule, keep in (("a majority of", lambda e, n: 2 * e[n] > e["captures"]),
+                       ("every one of", lambda e, n: e[n] == e["captures"])):
+        lines.append(f"| episodes with {rule} their grasp points within 2 cm | " + " | ".join(
+            f"{sum(keep(e, name) for e in episodes)} / {len(episodes)}"
+            for name in ("model", "canny_depth")) + " |")
+    return "\n".join(lines)
+
+
+def episode_table(result: dict) -> str:
+    """One row per simulated episode: its captures, and each method's grasp points within
+    2 cm of the border (misses cluster by episode: docs/claim_metrics.md)."""
+    lines = ["| recording | episode | captures | model (ours) within | Canny-Depth within |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {e['recording']} | {e['episode']} | {e['captures']} | {e['model']} | "
+              f"{e['canny_depth']} |" for e in result["by_episode"]]
     return "\n".join(lines)
 
 
@@ -66,12 +85,16 @@ def main() -> None:
                         help="the splits of LABELS to score (default: all; a held-out "
                              "recording is all held out)")
     parser.add_argument("--json", type=Path, default=None, help="write every figure here")
+    parser.add_argument("--by-episode", action="store_true",
+                        help="also print one row per simulated episode")
     args = parser.parse_args()
     started = time.perf_counter()
     result = claim_metrics(args.model, args.labels, args.truths,
                            tuple(s.strip() for s in args.splits.split(",") if s.strip()))
     result["seconds"] = round(time.perf_counter() - started, 1)
     print(table(result))
+    if args.by_episode:
+        print("\n" + episode_table(result))
     print(f"\n({result['seconds']} s)")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -115,8 +115,8 @@ class _Counts:
 def _truth_rows(truth_files) -> dict:
     rows = {}
     for path in truth_files:
-        table = pq.read_table(path, columns=["recording", "capture_index", "visible", "mask",
-                                             "vertex_xyz", "vertex_uv"])
+        table = pq.read_table(path, columns=["recording", "capture_index", "episode",
+                                             "visible", "mask", "vertex_xyz", "vertex_uv"])
         for row in table.to_pylist():
             rows[row["recording"], row["capture_index"]] = row
     return rows
@@ -176,6 +176,20 @@ def _grasp_summary(records: list[dict]) -> dict:
             "share_of_found": within / len(found) if found else None}
 
 
+def _by_episode(records: list[dict]) -> list[dict]:
+    """Per simulated episode (one drop or crumple of the cloth, truth/1's ``episode``): its
+    captures and how many of each method's grasp points were within the band. Misses cluster
+    by episode (a cloth state the model has not learnt), which a share over all captures
+    hides (issue 25: version 1's 63 misses sat in 5 of 18 episodes)."""
+    groups: dict[tuple[str, int], list[dict]] = {}
+    for record in records:
+        groups.setdefault((record["recording"], record["episode"]), []).append(record)
+    return [{"recording": recording, "episode": episode, "captures": len(group),
+             **{name: sum(r[name]["within"] for r in group)
+                for name in ("model", "canny_depth")}}
+            for (recording, episode), group in sorted(groups.items())]
+
+
 DEFINITIONS = {
     "grid": "pixel counts on the network's grid: the segmenter's crop at its stride (depth "
             "pixels top + s*i, left + s*j); fold pixels and Canny edges computed at full "
@@ -219,7 +233,9 @@ def claim_metrics(segment, dataset: Path, truth_files, splits=SPLITS,
     ``outer_recall_truth``, ``grasp_within_2cm`` {captures, found, within, off_cloth, share,
     share_of_found}; the model also ``outer_precision`` / ``outer_recall`` / ``outer_iou``
     from ``SegmentationMetrics.result(thresholds)`` and ``threshold``), ``captures``,
-    ``skipped`` (captures without truth or camera pose), ``segmenter``, ``rules``,
+    ``skipped`` (captures without truth or camera pose), ``by_episode`` (per episode of
+    the truth: recording, episode, captures, and each method's captures within),
+    ``segmenter``, ``rules``,
     ``definitions`` and, with ``per_capture``, one record per capture."""
     from paintlabel.grasp import run_method
     from paintlabel.grasp.baselines import canny_depth_edges
@@ -286,6 +302,7 @@ def claim_metrics(segment, dataset: Path, truth_files, splits=SPLITS,
                                seed=rules.seed + len(records))
 
             record = {"recording": key[0], "capture_index": key[1], "split": split,
+                      "episode": int(t["episode"]),
                       "fold_pixels": int(_grid(fold, pre).sum())}
             for name, grasp in (("model", ours), ("canny_depth", canny)):
                 record[name] = _grasp_record(grasp, raster, visible, side_m, rules)
@@ -301,6 +318,7 @@ def claim_metrics(segment, dataset: Path, truth_files, splits=SPLITS,
                             outer_recall=scores["outer_edge"]["recall@val"],
                             outer_iou=scores["outer_edge"]["iou@val"])
     out["model"]["threshold"] = thresholds["outer_edge"]
+    out["by_episode"] = _by_episode(records)
     out["segmenter"] = {"path": None if segmenter.path is None else str(segmenter.path),
                         "backend": segmenter.backend, "thresholds": thresholds,
                         "thresholds_chosen": segmenter.thresholds_chosen,

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,9 @@ from paintlabel.grasp.record import Grasp, GraspPoses
 from paintlabel.io.png import decode_png
 from paintlabel.models import default_model
 from tests.helpers import tiny_simulated_workspace
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from bench_claim_metrics import episode_table, table  # noqa: E402
 
 SHIPPED = default_model()  # the model predict runs without --model
 
@@ -183,3 +187,17 @@ def test_a_grasp_pixel_off_the_cloth_takes_the_nearest_cloth_point_within_reach(
     # a cloth pixel the simulator did not see is not the cloth
     uv, _ = chosen_uv(grasp_at(1, 2), FakeRaster, np.zeros((3, 3), np.uint8), 0.015)
     assert uv is None
+
+
+def test_the_grasp_points_are_counted_per_simulated_episode(simulated, result):
+    episodes = pq.read_table(simulated["truth"], columns=["episode"]).column("episode")
+    assert [e["episode"] for e in result["by_episode"]] == sorted(set(episodes.to_pylist()))
+    assert sum(e["captures"] for e in result["by_episode"]) == result["captures"]
+    for name in ("model", "canny_depth"):
+        assert sum(e[name] for e in result["by_episode"]) == result[name][
+            "grasp_within_2cm"]["within"]
+    # the bench's table: the episode summary rows, and one row per episode with --by-episode
+    n = len(result["by_episode"])
+    assert "| episodes with a majority of their grasp points within 2 cm | " in table(result)
+    assert table(result).count(f" / {n} |") >= 2
+    assert len(episode_table(result).splitlines()) == 2 + n
